@@ -1,0 +1,23 @@
+#pragma once
+// Laguerre (radical, power) cells of weighted points, clipped by the container
+// (ets-model.md §4 [choice]). The only file that sees CGAL is src/geometry/laguerre.cpp.
+#include <vector>
+
+#include "ets/geometry/container.h"
+
+namespace ets {
+
+struct LaguerreCells {
+  /// vol(C_i), m³. 0 for a point whose cell is empty (hidden by its neighbours' weights).
+  std::vector<double> volume;
+  /// Indices j of the particles sharing a face (of positive area) with C_i, ascending.
+  std::vector<std::vector<int>> neighbors;
+};
+
+/// The cell of x_i has weight R0_i² (for equal radii: the Voronoi cell). Each cell is clipped
+/// by the walls of `container` as seen from its own centre (Container::wall_planes), so in the
+/// die every particle uses its own tangent plane and Σ V_i slightly exceeds the die volume.
+LaguerreCells laguerre_cells(const std::vector<Vec3>& x, const std::vector<double>& R0,
+                             const Container& container);
+
+}  // namespace ets

@@ -1,0 +1,39 @@
+#pragma once
+// Convex polyhedra as face loops, clipped by half-spaces. Coordinates are relative to a
+// caller-chosen origin (the particle centre), which keeps cancellation small.
+#include <vector>
+
+#include "ets/geometry/plane.h"
+
+namespace ets {
+
+/// Face id of the faces of the initial bounding box (not a real plane of the model).
+inline constexpr int kBoundingFaceId = -1000;
+
+struct PolyFace {
+  int id = kBoundingFaceId;     ///< the ClipPlane id that made this face
+  Vec3 n;                       ///< outward unit normal
+  double h = 0.0;               ///< distance of the face plane from the origin
+  std::vector<Vec3> vertices;   ///< counter-clockwise seen from outside, >= 3 when present
+};
+
+class ConvexPolyhedron {
+ public:
+  /// The axis-aligned box [lo, hi] (relative coordinates), faces tagged kBoundingFaceId.
+  static ConvexPolyhedron box(const Vec3& lo, const Vec3& hi);
+
+  /// Keeps the part with y·n <= h. Returns true when the plane cut something off.
+  /// Vertices closer than `eps`·size to the plane count as on it.
+  bool clip(const ClipPlane& plane);
+
+  bool empty() const { return faces_.empty(); }
+  const std::vector<PolyFace>& faces() const { return faces_; }
+  double volume() const;                 ///< m³ (0 when empty)
+  double max_vertex_distance() const;    ///< largest |vertex| (the circumradius seen from 0)
+
+ private:
+  std::vector<PolyFace> faces_;
+  double scale_ = 1.0;  // a length of the order of the polyhedron, for tolerances
+};
+
+}  // namespace ets

@@ -1,0 +1,66 @@
+#pragma once
+// The case as read from a TOML file: plain values, enums inside (strings only at the edge).
+// Every key, unit, default and range is documented in docs/case-format.md.
+#include <cstdint>
+#include <string>
+
+#include "ets/geometry/container.h"
+#include "ets/model/material.h"
+
+namespace ets {
+
+enum class Method { Fire, Lbfgs };
+enum class Stagger { Converged, Lagged };
+const char* to_string(Method m);
+const char* to_string(Stagger s);
+
+struct ContainerSpec {
+  ContainerShape shape = ContainerShape::Cylinder;
+  double radius = 0.0;           ///< cylinder: die radius, m
+  Vec3 size = Vec3::Zero();      ///< box: [Lx, Ly, Lz], m (walls ±Lx/2, ±Ly/2, z = 0, z = Lz)
+};
+
+struct ParticlesSpec {
+  // Fill (when `file` is empty):
+  int count = 0;                 ///< number of granules
+  double diameter_min = 0.0;     ///< m
+  double diameter_max = 0.0;     ///< m
+  std::uint64_t seed = 1;        ///< RNG seed of the random sequential addition
+  double fill_height = 0.0;      ///< height of the RSA region, m (0: chosen for a 0.3 fill)
+  double density = 1500.0;       ///< granule density for the settling gravity, kg/m³
+  // ... or read (absolute path, resolved from the case file's folder):
+  std::string file;              ///< CSV with columns x,y,z,R0 (m)
+};
+
+struct LoadingSpec {
+  double target_solid_fraction = 0.0;  ///< final D, in (initial D, 1)
+  int increments = 50;                 ///< >= 1
+  Vec3 strain_ratio = Vec3(0, 0, 1);   ///< box only: relative shrink rates of x, y, z
+};
+
+struct SolverSpec {
+  Method method = Method::Lbfgs;
+  double tolerance = 1e-6;             ///< residual ratio, (0, 1)
+  Stagger stagger = Stagger::Converged;
+  double stagger_tol = 1e-6;           ///< largest relative change of P̄ and R in a pass
+  int max_passes = 50;                 ///< stagger passes per increment
+  int max_iterations = 20000;          ///< per minimisation
+};
+
+struct OutputSpec {
+  std::string dir;                     ///< output directory (relative: from the working dir)
+  int vtk_every = 10;                  ///< write particles_NNNN.vtu every N increments (0: final only)
+};
+
+struct CaseSpec {
+  std::string path;                    ///< the case file as given
+  std::string text;                    ///< its text after --set overrides (echoed in summary.json)
+  ContainerSpec container;
+  ParticlesSpec particles;
+  Material material;
+  LoadingSpec loading;
+  SolverSpec solver;
+  OutputSpec output;
+};
+
+}  // namespace ets

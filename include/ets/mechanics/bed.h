@@ -1,0 +1,27 @@
+#pragma once
+// The particles: positions and initial radii (the bed), and the model state of each particle.
+#include <vector>
+
+#include "ets/geometry/plane.h"
+
+namespace ets {
+
+/// Positions x_i (m) and initial radii R0_i (m). Everything else derives from these.
+struct Bed {
+  std::vector<Vec3> x;
+  std::vector<double> R0;
+  int size() const { return static_cast<int>(x.size()); }
+};
+
+/// Per-particle state of the ETS model (ets-model.md §§2–4). Frozen within a minimisation
+/// pass; updated between passes (state_update.h).
+struct ParticleState {
+  std::vector<double> V;       ///< Laguerre cell volume V_i, m³
+  std::vector<double> P;       ///< mean contact pressure P̄_i, Pa
+  std::vector<double> Vpl;     ///< plastic volume (trial value of this increment), m³
+  std::vector<double> R;       ///< current radius R_i, m
+  std::vector<char> filled;    ///< 1 when Ω_i = C_i
+  int size() const { return static_cast<int>(R.size()); }
+};
+
+}  // namespace ets
