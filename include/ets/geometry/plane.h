@@ -1,6 +1,7 @@
 #pragma once
 // A clipping plane seen from a particle centre.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace ets {
 

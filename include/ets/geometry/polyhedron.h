@@ -22,8 +22,12 @@ class ConvexPolyhedron {
   /// The axis-aligned box [lo, hi] (relative coordinates), faces tagged kBoundingFaceId.
   static ConvexPolyhedron box(const Vec3& lo, const Vec3& hi);
 
-  /// Keeps the part with y·n <= h. Returns true when the plane cut something off.
-  /// Vertices closer than `eps`·size to the plane count as on it.
+  /// Keeps the part with y·n <= h (n a unit vector). Returns true when the plane cut
+  /// something off; otherwise the polyhedron is unchanged, except that a bounding-box face
+  /// lying in the plane (same orientation) takes the plane's id, n and h, so a wall that
+  /// coincides with the box is still named on its face. Vertices closer than 1e-12·size to
+  /// the plane count as on it (size: the box's extent and distance from the origin).
+  /// A plane that leaves nothing of positive volume makes the polyhedron empty.
   bool clip(const ClipPlane& plane);
 
   bool empty() const { return faces_.empty(); }

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "ets/geometry/container.h"
 #include "ets/io/case_spec.h"
 
 namespace ets {
@@ -15,5 +16,13 @@ CaseSpec read_case(const std::string& path, const std::vector<std::string>& over
 /// The same from text (`path` is used for messages and to resolve particles.file).
 CaseSpec parse_case(const std::string& text, const std::string& path,
                     const std::vector<std::string>& overrides = {});
+
+/// The effective case of `spec` (every key written out) with [container] replaced by the final
+/// geometry and [particles] by `file = particles_file` alone: parse_case of the result, with a
+/// path in the folder against which `particles_file` is relative, rebuilds the final state
+/// (final.toml, read by `ets verify`). The cylinder's lower punch must be at z = 0 and the box
+/// must be lo = (−Lx/2, −Ly/2, 0), as the case format describes them.
+std::string final_case_text(const CaseSpec& spec, const Container& final_container,
+                            const std::string& particles_file);
 
 }  // namespace ets

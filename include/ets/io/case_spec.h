@@ -18,6 +18,7 @@ struct ContainerSpec {
   ContainerShape shape = ContainerShape::Cylinder;
   double radius = 0.0;           ///< cylinder: die radius, m
   Vec3 size = Vec3::Zero();      ///< box: [Lx, Ly, Lz], m (walls ±Lx/2, ±Ly/2, z = 0, z = Lz)
+  double z_top = 0.0;            ///< cylinder: initial upper punch, m (0: the top of the bed)
 };
 
 struct ParticlesSpec {
@@ -27,7 +28,6 @@ struct ParticlesSpec {
   double diameter_max = 0.0;     ///< m
   std::uint64_t seed = 1;        ///< RNG seed of the random sequential addition
   double fill_height = 0.0;      ///< height of the RSA region, m (0: chosen for a 0.3 fill)
-  double density = 1500.0;       ///< granule density for the settling gravity, kg/m³
   // ... or read (absolute path, resolved from the case file's folder):
   std::string file;              ///< CSV with columns x,y,z,R0 (m)
 };

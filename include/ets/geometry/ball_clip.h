@@ -1,0 +1,42 @@
+#pragma once
+// The particle shape Ω = B(0, R) ∩ {half-spaces}: a ball clipped by the planes of its
+// neighbours and walls (ets-model.md §4). Pure kernel; coordinates relative to the ball centre.
+#include <vector>
+
+#include "ets/geometry/plane.h"
+
+namespace ets {
+
+/// One flat face Γ_f = (face of the clipped polyhedron) ∩ B of the particle.
+struct FaceContact {
+  int id = 0;                      ///< the ClipPlane id
+  Vec3 n;                          ///< outward unit normal of the plane
+  double h = 0.0;                  ///< distance of the plane from the centre, m
+  double area = 0.0;               ///< S_f, m²
+  Vec3 centroid = Vec3::Zero();    ///< c_f − x, m
+};
+
+struct ClippedBall {
+  /// false when impinged caps meet a plane with h <= 0 (the centre outside its cell): the
+  /// exact path needs the centre inside Ω. A lone plane with −R < h <= 0 is fine (a cap).
+  bool valid = true;
+  bool impinged = false;   ///< contact discs meet (the closed-form cap path did not apply)
+  double volume = 0.0;     ///< vol(Ω), m³
+  /// 4πR³/3 − vol(Ω), m³, computed directly (Σ caps, or Σ_f (R³Ω_f − h_f S_f)/3) so that it
+  /// keeps its relative precision when it is small: the energy is built from it.
+  double removed_volume = 0.0;
+  double free_area = 0.0;  ///< area of the sphere |y| = R inside every half-space, m² (∂vol/∂R)
+  std::vector<FaceContact> faces;  ///< one per plane that leaves a face of positive area
+};
+
+/// Clips B(0, R) by the half-spaces {y·n <= h}. Planes with h >= R do not touch the ball and
+/// are ignored; a plane with h <= −R leaves nothing. When no two contact caps meet (angle test), every face is a full disc and the
+/// closed form is used: S = π(R² − h²), c = h·n, vol = 4πR³/3 − Σ caps. Otherwise the ball is
+/// clipped exactly: face polygons from a convex polyhedron, disc ∩ polygon areas, centroids and
+/// solid angles, and vol = Σ h_f S_f / 3 + R·A_free / 3 with A_free = R²(4π − Σ Ω_f).
+ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes);
+
+/// Volume of one spherical cap of height R − h: π(R − h)²(2R + h)/3.
+double cap_volume(double R, double h);
+
+}  // namespace ets

@@ -1,0 +1,16 @@
+#pragma once
+// curve.png from curve.csv, drawn by gnuplot. A missing plot never fails a run.
+#include <string>
+
+namespace ets {
+
+/// Draws two panels from `curve_csv_path` (columns found by header name): upper punch and
+/// die-wall pressure (MPa) against solid fraction, and the Heckel plot ln(1/(1 − D)) against
+/// upper punch pressure (MPa). Uses gnuplot's pngcairo terminal, or png when pngcairo is not
+/// built in; writes a temporary file beside `png_path` and renames it into place. Returns false
+/// and sets *error (when error is not null) to the reason when the csv cannot be read, gnuplot
+/// is not installed or fails; never throws.
+bool plot_curve(const std::string& curve_csv_path, const std::string& png_path,
+                std::string* error);
+
+}  // namespace ets

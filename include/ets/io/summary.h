@@ -1,0 +1,36 @@
+#pragma once
+// summary.json: how a run ended, what it ran on and what it reached.
+#include <string>
+
+#include "ets/geometry/container.h"
+#include "ets/io/results.h"
+#include "ets/model/material.h"
+
+namespace ets {
+
+struct RunSummary {
+  std::string status;            ///< the run's termination status, e.g. "converged"
+  std::string message;           ///< one line for a human
+  Container container;           ///< the final container
+  Material material;
+  bool has_final = false;        ///< false when no increment converged
+  CurveRow final;                ///< the last converged increment (when has_final)
+  int increments_done = 0;
+  int increments_rejected = 0;   ///< cut back or failed
+  int particles = 0;
+  std::string method;            ///< "fire" | "lbfgs"
+  double tolerance = 0.0;        ///< residual ratio
+  std::string stagger;           ///< "converged" | "lagged"
+  struct Seconds {
+    double total = 0.0, fill = 0.0, tessellation = 0.0, geometry = 0.0, minimisation = 0.0,
+           output = 0.0;
+  } seconds;                     ///< wall time by stage, s
+  std::string case_path;         ///< the case file as given
+  std::string case_text;         ///< its effective text (CaseSpec::text)
+};
+
+/// The JSON document: keys status, message, container, material, final (null when !has_final),
+/// increments, particles, solver, seconds, case. Non-finite numbers are written as null.
+std::string summary_json(const RunSummary& s);
+
+}  // namespace ets

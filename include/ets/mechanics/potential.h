@@ -1,0 +1,50 @@
+#pragma once
+// The incremental potential Π(x) = −Σ_i P̄_i·vol(Ω_i(x)) with P̄ and R frozen, its exact
+// gradient (the contact forces of ets-model.md §6), the punch and wall forces, and the
+// residual ratio of §7. SI units: m, N, J, Pa.
+#include <array>
+#include <vector>
+
+#include "ets/geometry/container.h"
+
+namespace ets {
+
+/// Everything one evaluation at positions x gives.
+struct PotentialResult {
+  bool valid = true;            ///< false when a centre left its cell or the container
+  /// Π + Σ_i P̄_i·4πR_i³/3 = Σ_i P̄_i (4πR_i³/3 − vol Ω_i), J (+inf when not valid): Π up to
+  /// a constant of the pass, computed from the removed volumes so that the small energy
+  /// differences a line search compares are not lost to the large constant.
+  double energy = 0.0;
+  std::vector<Vec3> force;      ///< f_i = −∂Π/∂x_i, N
+  /// Σ_i P̄_i S_w^(i) for each wall (index static_cast<int>(Wall)), N: magnitudes.
+  std::array<double, kWallCount> wall_force{};
+  double mean_force = 0.0;      ///< F̄: mean magnitude of the nonzero contact forces, N
+  double max_force = 0.0;       ///< max_i |f_i|, N
+  double residual_ratio = 0.0;  ///< max_i |f_i| / F̄ (0 when there is no force at all)
+  int contacts = 0;             ///< number of nonzero contact forces in F̄ (pairs + walls)
+  int impinged = 0;             ///< particles that needed the exact (non-cap) geometry
+};
+
+/// The frozen per-particle data of one minimisation pass.
+struct PotentialData {
+  const Container* container = nullptr;
+  const std::vector<double>* R0 = nullptr;  ///< initial radii (cell weights R0²), m
+  const std::vector<double>* R = nullptr;   ///< current radii, m
+  const std::vector<double>* P = nullptr;   ///< mean contact pressures, Pa
+  /// Optional constant body force per particle (gravity during the fill), N; adds −b_i·x_i to
+  /// Π. Each nonzero body force also counts as a force in F̄.
+  const std::vector<Vec3>* body_force = nullptr;
+};
+
+/// Π, forces and residual at x. Faces are assembled face by face (§6): each face of C_j shared
+/// with k adds −P̄_j S n + P̄_j S (c − x_j)/d to f_j and −P̄_j S (c − x_k)/d to f_k; a wall face
+/// adds −P̄_j S n_w, and the die face also −P̄_j S (c·e_θ)/r_j e_θ (the tangent plane turns with
+/// the azimuth). A pair's force in F̄ is the sum of its terms from faces jk and kj.
+PotentialResult evaluate_potential(const PotentialData& data, const std::vector<Vec3>& x);
+
+/// The largest distance at which particle j's radical plane can cut ball i:
+/// h_ij < R_i ⇔ d < R_i + sqrt(R_i² − R0_i² + R0_j²), taken with R0_j = R0_max.
+double interaction_cutoff(double R, double R0, double R0_max);
+
+}  // namespace ets

@@ -1,0 +1,37 @@
+#pragma once
+// The poured bed: random sequential addition of non-overlapping spheres in the container,
+// then settling under gravity by minimising gravity + Π with P̄ = H̄ (no time integration).
+// The settling weights are numerical (see fill.cpp): equal densities, magnitude chosen for
+// conditioning, so the poured packing does not depend on a density or g.
+#include <cstdint>
+
+#include "ets/geometry/container.h"
+#include "ets/mechanics/bed.h"
+#include "ets/model/material.h"
+#include "ets/solve/minimizer.h"
+
+namespace ets {
+
+struct FillOptions {
+  int count = 0;                 ///< granules, >= 1
+  double diameter_min = 0.0;     ///< m, > 0
+  double diameter_max = 0.0;     ///< m, >= diameter_min (diameters uniform in between)
+  std::uint64_t seed = 1;        ///< RNG seed (the fill is reproducible across platforms)
+  double height = 0.0;           ///< height of the addition region, m; 0: a 0.3 fill
+};
+
+struct FillSummary {
+  MinimizerSummary settle;       ///< the settling minimisation
+  int attempts = 0;              ///< random positions tried
+  double addition_height = 0.0;  ///< m
+  double seconds = 0.0;
+};
+
+/// `minimizer` settles the bed; its tolerance is the settled bed's residual ratio (F̄ counts
+/// the weights). Fills the die of radius `container.radius` (or the box's footprint) from z = 0 and settles
+/// it. `container`'s top is ignored and returned as the top of the bed, max(z + R0). Throws
+/// InputError (key particles.count) when the spheres cannot be placed.
+FillSummary fill_bed(const FillOptions& options, const Material& material,
+                     const Minimizer& minimizer, Container& container, Bed& bed);
+
+}  // namespace ets

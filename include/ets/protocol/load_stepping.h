@@ -1,0 +1,54 @@
+#pragma once
+// Displacement-controlled load stepping (ets-model.md §7): move the walls, minimise Π with the
+// state frozen, update the state, repeat until the stagger converges; cut the increment back
+// and retry when a solve fails.
+#include <string>
+
+#include "ets/geometry/container.h"
+#include "ets/io/case_spec.h"
+#include "ets/io/results.h"
+#include "ets/mechanics/bed.h"
+#include "ets/model/material.h"
+#include "ets/solve/minimizer.h"
+
+namespace ets {
+
+struct LoadSteppingOptions {
+  double target_solid_fraction = 0.9;  ///< final D = Σ Vtrue / V_container, in (D_initial, 1)
+  int increments = 50;                 ///< equal steps of the wall displacement, >= 1
+  Vec3 strain_ratio = Vec3(0, 0, 1);   ///< box: relative shrink rates of x, y, z (>= 0)
+  double tolerance = 1e-6;             ///< residual ratio of an accepted increment
+  Stagger stagger = Stagger::Converged;
+  double stagger_tol = 1e-6;           ///< largest relative change of P̄ and R in the last pass
+  int max_passes = 50;                 ///< stagger passes before an increment counts as failed
+  int max_cutbacks = 5;                ///< halvings of a failing increment before stopping
+  /// Throws InputError (file "loading"/"solver", the key and its range) on a bad field.
+  void validate() const;
+};
+
+/// Receives every converged increment.
+class IncrementObserver {
+ public:
+  virtual ~IncrementObserver() = default;
+  virtual void on_increment(const CurveRow& row, const Bed& bed, const ParticleState& state,
+                            const Container& container) = 0;
+};
+
+struct CompactionSummary {
+  bool completed = false;      ///< reached the target solid fraction
+  std::string message;         ///< the reason when not completed
+  int increments_done = 0;
+  int increments_rejected = 0; ///< failed attempts that were cut back
+  double seconds_tessellation = 0.0;
+  double seconds_geometry = 0.0;      ///< in potential evaluations
+  double seconds_minimisation = 0.0;  ///< in the minimisers, outside the evaluations
+};
+
+/// Compacts `bed` in `container` from the bed's current positions. On return, bed, state and
+/// container hold the last converged increment. Throws InputError when the target solid
+/// fraction is not above the initial one (the bed's D and the target are named).
+CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
+                          const Material& material, const Minimizer& minimizer,
+                          const LoadSteppingOptions& options, IncrementObserver& observer);
+
+}  // namespace ets

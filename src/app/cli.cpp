@@ -1,0 +1,82 @@
+#include "ets/app/cli.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "ets/app/run_case.h"
+#include "ets/app/verify.h"
+#include "ets/error.h"
+#include "ets/io/case_file.h"
+
+namespace ets {
+namespace {
+
+int run_command(const std::string& case_path, const std::string& out,
+                const std::vector<std::string>& sets) {
+  const CaseSpec spec = read_case(case_path, sets);
+  const std::string dir = out.empty() ? spec.output.dir : out;
+  const RunSummary s = run_case(spec, dir, std::cerr);
+  std::printf("%s: %s\n", s.status.c_str(), s.message.c_str());
+  if (s.has_final)
+    std::printf("final: D = %.6f, upper punch %.6g Pa, lower punch %.6g Pa, die wall %.6g Pa, "
+                "residual ratio %.3g\n",
+                s.final.solid_fraction, s.final.upper_punch_pressure,
+                s.final.lower_punch_pressure, s.final.die_wall_pressure, s.final.residual_ratio);
+  std::printf("time: %.2f s total (fill %.2f, tessellation %.2f, geometry %.2f, minimisation "
+              "%.2f, output %.2f)\n",
+              s.seconds.total, s.seconds.fill, s.seconds.tessellation, s.seconds.geometry,
+              s.seconds.minimisation, s.seconds.output);
+  std::printf("results: %s/ (curve.csv, particles.csv, summary.json, curve.png, *.vtu)\n",
+              dir.c_str());
+  return s.status == "converged" ? 0 : 1;
+}
+
+int verify_command(const std::string& dir) {
+  const VerifyReport r = verify_result(dir);
+  std::printf("%s: %d particles, residual ratio %.3e (tolerance %.1e), state deviation %.1e "
+              "(limit %.0e)\n",
+              dir.c_str(), r.particles, r.residual_ratio, r.tolerance, r.state_deviation,
+              kStateReproduction);
+  std::printf("punch pressures: upper %.6g Pa, lower %.6g Pa\n", r.upper_punch_pressure,
+              r.lower_punch_pressure);
+  std::printf("%s: %s\n", r.passed ? "passed" : "FAILED", r.message.c_str());
+  return r.passed ? 0 : 1;
+}
+
+}  // namespace
+
+int run_cli(int argc, char** argv) {
+  CLI::App app{"ets: quasi-static die compaction with the extended truncated-sphere model"};
+  app.require_subcommand(1);
+
+  std::string case_path, out, dir;
+  std::vector<std::string> sets;
+  CLI::App* run = app.add_subcommand("run", "run a case file");
+  run->add_option("case", case_path, "case file (TOML)")->required();
+  run->add_option("--out", out, "output directory (default: output.dir of the case)");
+  run->add_option("--set", sets, "override a case key: section.key=value (repeatable)");
+
+  CLI::App* verify = app.add_subcommand("verify", "recompute a finished run and check its residual");
+  verify->add_option("dir", dir, "the run's output directory")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    if (*run) return run_command(case_path, out, sets);
+    return verify_command(dir);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "ets: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ets: error: %s\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace ets

@@ -1,0 +1,98 @@
+#include "ets/app/run_case.h"
+
+#include <chrono>
+#include <cstdio>
+#include <ostream>
+
+#include "ets/app/run_output.h"
+#include "ets/protocol/initial_bed.h"
+#include "ets/protocol/load_stepping.h"
+#include "ets/solve/make_minimizer.h"
+
+namespace ets {
+namespace {
+
+// Writes the result files and one progress line per increment.
+class Observer : public IncrementObserver {
+ public:
+  Observer(RunOutput& output, std::ostream& progress, int increments)
+      : output_(output), progress_(progress), increments_(increments) {}
+
+  void on_increment(const CurveRow& r, const Bed& bed, const ParticleState& state,
+                    const Container& container) override {
+    output_.on_increment(r, bed, state, container);
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "ets: [%4d/%d] D = %.4f  P_upper = %9.4g MPa  residual %.1e  passes %d  "
+                  "evaluations %d  %.2f s\n",
+                  r.increment, increments_, r.solid_fraction, r.upper_punch_pressure * 1e-6,
+                  r.residual_ratio, r.passes, r.evaluations, r.seconds);
+    progress_ << line << std::flush;
+  }
+
+ private:
+  RunOutput& output_;
+  std::ostream& progress_;
+  int increments_;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostream& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LoadSteppingOptions options;
+  options.target_solid_fraction = spec.loading.target_solid_fraction;
+  options.increments = spec.loading.increments;
+  options.strain_ratio = spec.loading.strain_ratio;
+  options.tolerance = spec.solver.tolerance;
+  options.stagger = spec.solver.stagger;
+  options.stagger_tol = spec.solver.stagger_tol;
+  options.max_passes = spec.solver.max_passes;
+  options.validate();
+  const auto minimizer = make_minimizer(spec.solver.method, spec.solver.tolerance,
+                                        spec.solver.max_iterations);
+
+  InitialBed initial = make_initial_bed(spec);
+  RunSummary summary;
+  if (initial.fill) {
+    summary.seconds.fill = initial.fill->seconds;
+    progress << "ets: filled " << initial.bed.size() << " granules, settled: "
+             << to_string(initial.fill->settle.termination) << ", residual ratio "
+             << initial.fill->settle.residual_ratio << ", " << initial.fill->seconds << " s\n";
+  }
+
+  RunOutput output(out_dir, spec);
+  Observer observer(output, progress, spec.loading.increments);
+  ParticleState state;
+  Container container = initial.container;
+  const CompactionSummary c = compact(initial.bed, container, state, spec.material, *minimizer,
+                                      options, observer);
+
+  summary.status = c.completed ? "converged" : "stopped";
+  summary.message = c.completed ? "reached the target solid fraction" : c.message;
+  summary.container = container;
+  summary.material = spec.material;
+  summary.has_final = !output.rows().empty();
+  if (summary.has_final) summary.final = output.rows().back();
+  summary.increments_done = c.increments_done;
+  summary.increments_rejected = c.increments_rejected;
+  summary.particles = initial.bed.size();
+  summary.method = to_string(spec.solver.method);
+  summary.tolerance = spec.solver.tolerance;
+  summary.stagger = to_string(spec.solver.stagger);
+  summary.seconds.tessellation = c.seconds_tessellation;
+  summary.seconds.geometry = c.seconds_geometry;
+  summary.seconds.minimisation = c.seconds_minimisation;
+  summary.seconds.total = seconds_since(t0);
+  summary.case_path = spec.path;
+  summary.case_text = spec.text;
+  output.finish(summary, initial.bed, state, container);
+  summary.seconds.output = output.seconds();
+  return summary;
+}
+
+}  // namespace ets

@@ -1,0 +1,79 @@
+#include "ets/app/verify.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "ets/error.h"
+#include "ets/io/case_file.h"
+#include "ets/io/results.h"
+#include "ets/mechanics/potential.h"
+#include "ets/protocol/initial_bed.h"
+#include "ets/protocol/state_update.h"
+
+namespace ets {
+namespace {
+
+double rel(double a, double b) {
+  const double s = std::max(std::abs(a), std::abs(b));
+  return s > 0.0 ? std::abs(a - b) / s : 0.0;
+}
+
+}  // namespace
+
+VerifyReport verify_result(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const std::string case_path = (fs::path(dir) / "final.toml").string();
+  if (!fs::exists(case_path))
+    throw InputError(dir, "final.toml", "missing", "a finished run folder holds final.toml");
+  const CaseSpec spec = read_case(case_path);
+  const ParticleTable table = read_particles_csv(spec.particles.file);
+  if (table.state.size() != table.bed.size())
+    throw InputError(spec.particles.file, "columns", "R,V_cell,P,V_pl,filled",
+                     "a result's particles.csv holds the state columns");
+
+  const Bed& bed = table.bed;
+  const Container container =
+      initial_container(spec.container, spec.container.shape == ContainerShape::Cylinder
+                                            ? spec.container.z_top
+                                            : spec.container.size.z());
+  ParticleState state;
+  state.V = table.state.V;
+  state.P = table.state.P;
+  state.Vpl = table.state.Vpl;
+  state.R = table.state.R;
+  state.filled = table.state.filled;
+  const StateUpdateSummary up = update_state(bed, container, spec.material, table.state.Vpl, state);
+
+  VerifyReport report;
+  report.tolerance = spec.solver.tolerance;
+  report.particles = bed.size();
+  if (!up.ok) {
+    report.message = "state update failed: " + up.message;
+    return report;
+  }
+  for (int i = 0; i < bed.size(); ++i)
+    report.state_deviation =
+        std::max({report.state_deviation, rel(state.P[i], table.state.P[i]),
+                  rel(state.R[i], table.state.R[i]), rel(state.V[i], table.state.V[i]),
+                  rel(state.Vpl[i], table.state.Vpl[i])});
+
+  const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr};
+  const PotentialResult r = evaluate_potential(data, bed.x);
+  report.residual_ratio = r.valid ? r.residual_ratio : INFINITY;
+  report.upper_punch_pressure = r.wall_force[static_cast<int>(Wall::Top)] / container.punch_area();
+  report.lower_punch_pressure = r.wall_force[static_cast<int>(Wall::Bottom)] / container.punch_area();
+
+  const bool balanced = report.residual_ratio <= report.tolerance;
+  const bool reproduces = report.state_deviation <= kStateReproduction;
+  report.passed = balanced && reproduces;
+  std::ostringstream m;
+  if (!balanced) m << "residual ratio above the tolerance; ";
+  if (!reproduces) m << "the stored state does not follow from the stored positions; ";
+  if (report.passed) m << "equilibrium verified";
+  report.message = m.str();
+  return report;
+}
+
+}  // namespace ets

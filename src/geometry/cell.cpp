@@ -1,0 +1,60 @@
+#include "ets/geometry/cell.h"
+
+#include <algorithm>
+#include <cassert>
+#include <limits>
+
+namespace ets {
+
+namespace {
+
+// A plane with h > reach·(1 + kReachMargin) lies beyond every vertex by more than rounding
+// and the polyhedron's 1e-12 on-plane tolerance, so it can neither cut nor touch a face.
+constexpr double kReachMargin = 1e-9;
+
+}  // namespace
+
+ClipPlane radical_plane(const Vec3& xi, double R0i, const Vec3& xj, double R0j, int j) {
+  const Vec3 r = xj - xi;
+  const double d = r.norm();
+  assert(d > 0.0 && "radical plane of coincident centres");
+  return ClipPlane{r / d, (d * d + R0i * R0i - R0j * R0j) / (2.0 * d), j};
+}
+
+std::vector<ClipPlane> cell_planes(int i, const std::vector<Vec3>& x, const std::vector<double>& R0,
+                                   const std::vector<int>& neighbors, const Container& container) {
+  std::vector<ClipPlane> planes;
+  planes.reserve(neighbors.size() + kWallCount);
+  for (int j : neighbors) planes.push_back(radical_plane(x[i], R0[i], x[j], R0[j], j));
+  container.wall_planes(x[i], std::numeric_limits<double>::infinity(), planes);
+  return planes;
+}
+
+ConvexPolyhedron cell_polyhedron(const Vec3& xi, const std::vector<ClipPlane>& planes,
+                                 const Container& container) {
+  // The bounding box: its faces coincide with the punches (and, in a box, with every wall), so
+  // those walls cut nothing and only name their faces. In the die it is twice as wide as the
+  // die, so that a wall cell bounded by its own tangent plane (§5) is never cut by the box.
+  Vec3 lo = container.lo, hi = container.hi;
+  if (container.shape == ContainerShape::Cylinder) {
+    lo.head<2>() *= 2.0;
+    hi.head<2>() *= 2.0;
+  }
+  ConvexPolyhedron cell = ConvexPolyhedron::box(lo - xi, hi - xi);
+  // The intersection does not depend on the order, so clip by the nearest planes first: they
+  // cut the most, and once a plane lies beyond every vertex so do all the remaining ones.
+  std::vector<const ClipPlane*> by_distance;
+  by_distance.reserve(planes.size());
+  for (const ClipPlane& p : planes) by_distance.push_back(&p);
+  std::sort(by_distance.begin(), by_distance.end(),
+            [](const ClipPlane* a, const ClipPlane* b) { return a->h < b->h; });
+  double reach = cell.max_vertex_distance();
+  for (const ClipPlane* p : by_distance) {
+    if (p->h > reach * (1.0 + kReachMargin)) break;
+    if (cell.clip(*p)) reach = cell.max_vertex_distance();
+    if (cell.empty()) break;
+  }
+  return cell;
+}
+
+}  // namespace ets

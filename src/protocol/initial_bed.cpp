@@ -1,0 +1,63 @@
+#include "ets/protocol/initial_bed.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "ets/error.h"
+#include "ets/io/results.h"
+#include "ets/solve/make_minimizer.h"
+
+namespace ets {
+namespace {
+
+// Residual ratio of the settled bed. A poured bed needs balance, not precision: its forces are
+// the weights, ~1e-7 of the compaction forces, so any error is wiped out by the first
+// increment, which is solved to the case tolerance.
+constexpr double kSettleTolerance = 1e-3;
+
+double top_of(const Bed& bed) {
+  double top = 0.0;
+  for (int i = 0; i < bed.size(); ++i) top = std::max(top, bed.x[i].z() + bed.R0[i]);
+  return top;
+}
+
+}  // namespace
+
+Container initial_container(const ContainerSpec& spec, double z_top) {
+  if (spec.shape == ContainerShape::Cylinder) return Container::cylinder(spec.radius, 0.0, z_top);
+  const Vec3& L = spec.size;
+  return Container::box(Vec3(-0.5 * L.x(), -0.5 * L.y(), 0.0), Vec3(0.5 * L.x(), 0.5 * L.y(), L.z()));
+}
+
+InitialBed make_initial_bed(const CaseSpec& spec) {
+  InitialBed out;
+  if (spec.particles.file.empty()) {
+    FillOptions o;
+    o.count = spec.particles.count;
+    o.diameter_min = spec.particles.diameter_min;
+    o.diameter_max = spec.particles.diameter_max;
+    o.seed = spec.particles.seed;
+    o.height = spec.particles.fill_height;
+    const auto settle = make_minimizer(spec.solver.method, kSettleTolerance, spec.solver.max_iterations);
+    out.container = initial_container(spec.container, spec.container.size.z());
+    out.fill = fill_bed(o, spec.material, *settle, out.container, out.bed);
+    if (spec.container.z_top > 0.0) out.container.hi.z() = spec.container.z_top;
+    return out;
+  }
+
+  out.bed = read_particles_csv(spec.particles.file).bed;
+  const double z_top = spec.container.shape == ContainerShape::Box
+                           ? spec.container.size.z()
+                           : (spec.container.z_top > 0.0 ? spec.container.z_top : top_of(out.bed));
+  out.container = initial_container(spec.container, z_top);
+  for (int i = 0; i < out.bed.size(); ++i) {
+    if (out.container.contains(out.bed.x[i])) continue;
+    std::ostringstream v;
+    v << "(" << out.bed.x[i].x() << ", " << out.bed.x[i].y() << ", " << out.bed.x[i].z() << ")";
+    throw InputError(spec.particles.file, "particle on row " + std::to_string(i + 2), v.str(),
+                     "the centre must lie inside the container");
+  }
+  return out;
+}
+
+}  // namespace ets

@@ -1,0 +1,387 @@
+#include "ets/protocol/load_stepping.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "ets/error.h"
+#include "ets/mechanics/equilibrium_objective.h"
+#include "ets/mechanics/potential.h"
+#include "ets/protocol/state_update.h"
+
+namespace ets {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+// The wall positions as a function of the load parameter λ in [0, 1]: the upper punch (or the
+// box walls, by strain_ratio) moves linearly from the initial container to the one at the
+// target solid fraction.
+class Schedule {
+ public:
+  Schedule(const Container& initial, double solid_volume, const LoadSteppingOptions& o)
+      : initial_(initial), strain_(o.strain_ratio) {
+    const double target_volume = solid_volume / o.target_solid_fraction;
+    if (initial.shape == ContainerShape::Cylinder) {
+      z_target_ = initial.lo.z() + target_volume / initial.punch_area();
+      return;
+    }
+    // Box: volume(s) = Π_a L_a (1 − e_a s) decreases in s on [0, 1/max e); bisect for s.
+    const double s_max = 1.0 / strain_.maxCoeff();
+    double lo = 0.0, hi = s_max;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (box_at(mid).volume() > target_volume ? lo : hi) = mid;
+    }
+    s_target_ = 0.5 * (lo + hi);
+  }
+
+  Container at(double lambda) const {
+    if (initial_.shape == ContainerShape::Cylinder) {
+      Container c = initial_;
+      c.hi.z() = initial_.hi.z() + lambda * (z_target_ - initial_.hi.z());
+      return c;
+    }
+    return box_at(lambda * s_target_);
+  }
+
+ private:
+  Container box_at(double s) const {
+    const Vec3 L0 = initial_.hi - initial_.lo;
+    const Vec3 L = L0.cwiseProduct(Vec3::Ones() - s * strain_);
+    return Container::box(Vec3(-0.5 * L.x(), -0.5 * L.y(), 0.0), Vec3(0.5 * L.x(), 0.5 * L.y(), L.z()));
+  }
+
+  Container initial_;
+  Vec3 strain_;
+  double z_target_ = 0.0, s_target_ = 0.0;
+};
+
+// Maps positions affinely from one container to the next: the uniform-strain predictor.
+void predict(std::vector<Vec3>& x, const Container& from, const Container& to) {
+  for (Vec3& p : x) {
+    if (from.shape == ContainerShape::Cylinder) {
+      p.z() = to.lo.z() + (p.z() - from.lo.z()) * (to.hi.z() - to.lo.z()) / (from.hi.z() - from.lo.z());
+      continue;
+    }
+    for (int a = 0; a < 3; ++a) {
+      const double c0 = 0.5 * (from.lo[a] + from.hi[a]), c1 = 0.5 * (to.lo[a] + to.hi[a]);
+      p[a] = c1 + (p[a] - c0) * (to.hi[a] - to.lo[a]) / (from.hi[a] - from.lo[a]);
+    }
+  }
+}
+
+struct Totals {
+  double V0 = 0.0, Vtrue = 0.0, mean_R0 = 0.0;
+};
+
+CurveRow measure(const Container& c, const Totals& totals, const PotentialResult& r) {
+  CurveRow row;
+  row.punch_position = c.hi.z();
+  row.solid_fraction = totals.Vtrue / c.volume();
+  row.granule_fraction = totals.V0 / c.volume();
+  const auto& w = r.wall_force;
+  row.upper_punch_pressure = w[static_cast<int>(Wall::Top)] / c.punch_area();
+  row.lower_punch_pressure = w[static_cast<int>(Wall::Bottom)] / c.punch_area();
+  const double side = c.shape == ContainerShape::Cylinder
+                          ? w[static_cast<int>(Wall::Die)]
+                          : w[static_cast<int>(Wall::XLow)] + w[static_cast<int>(Wall::XHigh)] +
+                                w[static_cast<int>(Wall::YLow)] + w[static_cast<int>(Wall::YHigh)];
+  row.die_wall_pressure = side / c.side_wall_area();
+  row.residual_ratio = r.residual_ratio;
+  return row;
+}
+
+struct Attempt {
+  bool ok = false;
+  std::string message;
+  CurveRow row;  // measurements plus the pass counts of this attempt
+};
+
+// Anderson acceleration of the stagger (Anderson 1965; Walker & Ni 2011), the multi-secant
+// quasi-Newton update that partitioned fluid-structure codes use for the same kind of
+// coupling (IQN-ILS). The plain iteration (state ← update) diverges where R responds to the
+// positions more stiffly than the frozen-R contacts do: by a factor R·ΣS/(h·A_free), which
+// exceeds 2 once the caps cover a fair part of the sphere and grows without bound near
+// filling; a period-2 cycle of R is the first sign. Acceleration changes the iterates, never
+// the fixed point; a converged increment stores the unaccelerated, consistent state.
+class StaggerAcceleration {
+ public:
+  /// `frozen` was the state of the pass, `updated` what the state update made of its result;
+  /// on return `updated` holds the state for the next pass.
+  void apply(const ParticleState& frozen, ParticleState& updated) {
+    const Eigen::VectorXd s = pack(frozen), g = pack(updated);
+    const Eigen::VectorXd f = g - s;
+    if (!history_f_.empty() && history_f_.back().size() != f.size()) reset();
+    if (last_f_.size() == f.size()) {
+      history_f_.push_back(f - last_f_);
+      history_g_.push_back(g - last_g_);
+      if (static_cast<int>(history_f_.size()) > kDepth) {
+        history_f_.erase(history_f_.begin());
+        history_g_.erase(history_g_.begin());
+      }
+    }
+    last_f_ = f;
+    last_g_ = g;
+    if (history_f_.empty()) return;
+    const int m = static_cast<int>(history_f_.size());
+    Eigen::MatrixXd dF(f.size(), m), dG(f.size(), m);
+    for (int j = 0; j < m; ++j) {
+      dF.col(j) = history_f_[j];
+      dG.col(j) = history_g_[j];
+    }
+    const Eigen::VectorXd gamma = dF.colPivHouseholderQr().solve(f);
+    const Eigen::VectorXd next = g - dG * gamma;
+    if (!next.allFinite() || (next.array() <= 0.0).any()) {  // keep R, P > 0: plain update
+      reset();
+      return;
+    }
+    unpack(next, updated);
+  }
+
+ private:
+  static constexpr int kDepth = 6;  // secant pairs kept
+
+  static Eigen::VectorXd pack(const ParticleState& st) {
+    const int n = st.size();
+    Eigen::VectorXd v(2 * n);
+    for (int i = 0; i < n; ++i) {
+      v[i] = st.R[i];
+      v[n + i] = st.P[i];
+    }
+    return v;
+  }
+  void unpack(const Eigen::VectorXd& v, ParticleState& st) const {
+    const int n = st.size();
+    for (int i = 0; i < n; ++i) {
+      st.R[i] = v[i];
+      st.P[i] = v[n + i];
+    }
+  }
+  void reset() {
+    history_f_.clear();
+    history_g_.clear();
+    last_f_.resize(0);
+  }
+
+  std::vector<Eigen::VectorXd> history_f_, history_g_;
+  Eigen::VectorXd last_f_, last_g_;
+};
+
+// One load step at fixed walls: stagger passes of minimise → update until consistent.
+class IncrementSolver {
+ public:
+  IncrementSolver(const Material& m, const Minimizer& minimizer, const LoadSteppingOptions& o,
+                  const Totals& totals, CompactionSummary& summary)
+      : material_(m), minimizer_(minimizer), options_(o), totals_(totals), summary_(summary) {}
+
+  Attempt solve(Bed& bed, const Container& container, ParticleState& state,
+                const std::vector<double>& Vpl_committed) {
+    Attempt a;
+    // The state of the predicted positions: R and P̄ of the new cells, before any pass.
+    const StateUpdateSummary first = update_state(bed, container, material_, Vpl_committed, state);
+    summary_.seconds_tessellation += first.seconds_tessellation;
+    summary_.seconds_geometry += first.seconds_radius;
+    if (!first.ok) {
+      a.message = "state update: " + first.message;
+      return a;
+    }
+    StaggerAcceleration acceleration;
+    for (int pass = 1;; ++pass) {
+      const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr};
+      // A minimiser that stalls is restarted from where it stopped, with the force scale of
+      // that point: contacts that formed during the pass may carry forces far from the scale
+      // of its start (NLopt's fixed gradient test then ends the run early).
+      MinimizerSummary s;
+      for (int restart = 0; restart <= kMaxRestarts; ++restart) {
+        EquilibriumObjective objective(data, bed.x, totals_.mean_R0, fallback_force());
+        Eigen::VectorXd u = objective.to_scaled(bed.x);
+        const auto t0 = Clock::now();
+        const MinimizerSummary run = minimizer_.minimize(objective, u);
+        const double wall = seconds_since(t0);
+        summary_.seconds_geometry += objective.seconds();
+        summary_.seconds_minimisation += std::max(0.0, wall - objective.seconds());
+        a.row.iterations += run.iterations;
+        a.row.evaluations += objective.evaluations();
+        s = run;
+        if (std::isfinite(run.residual_ratio)) bed.x = objective.to_positions(u);
+        if (run.converged() || run.termination != Termination::Stalled) break;
+      }
+      a.row.passes = pass;
+      a.row.solve_residual_ratio = s.residual_ratio;
+      if (!s.converged()) {
+        a.message = std::string("minimiser: ") + to_string(s.termination) + " (" + s.message +
+                    "), residual ratio " + fmt(s.residual_ratio) + " in pass " + std::to_string(pass);
+        return a;
+      }
+      for (int i = 0; i < bed.size(); ++i)
+        if (!container.contains(bed.x[i])) {
+          a.message = "particle " + std::to_string(i) + " left the container in pass " +
+                      std::to_string(pass);
+          return a;
+        }
+
+      const ParticleState frozen = state;
+      const StateUpdateSummary up = update_state(bed, container, material_, Vpl_committed, state);
+      summary_.seconds_tessellation += up.seconds_tessellation;
+      summary_.seconds_geometry += up.seconds_radius;
+      if (!up.ok) {
+        a.message = "state update: " + up.message;
+        return a;
+      }
+      const auto t1 = Clock::now();
+      const PotentialResult r = evaluate_potential(data, bed.x);
+      summary_.seconds_geometry += seconds_since(t1);
+      a.row.stagger_change = up.change;
+      const CurveRow m = measure(container, totals_, r);
+      const CurveRow counts = a.row;
+      a.row = m;
+      a.row.passes = counts.passes;
+      a.row.iterations = counts.iterations;
+      a.row.evaluations = counts.evaluations;
+      a.row.solve_residual_ratio = counts.solve_residual_ratio;
+      a.row.stagger_change = counts.stagger_change;
+      if (options_.stagger == Stagger::Lagged ||
+          (up.change <= options_.stagger_tol && r.residual_ratio <= options_.tolerance)) {
+        a.ok = true;
+        return a;
+      }
+      if (pass >= options_.max_passes) {
+        a.message = "stagger did not converge in " + std::to_string(pass) +
+                    " passes: change " + fmt(up.change) + ", residual ratio " + fmt(r.residual_ratio);
+        return a;
+      }
+      acceleration.apply(frozen, state);
+    }
+  }
+
+ private:
+  static constexpr int kMaxRestarts = 10;
+  // The force scale of a pass that starts without contacts: H̄·R0².
+  double fallback_force() const { return material_.hardness * totals_.mean_R0 * totals_.mean_R0; }
+
+  const Material& material_;
+  const Minimizer& minimizer_;
+  const LoadSteppingOptions& options_;
+  const Totals& totals_;
+  CompactionSummary& summary_;
+};
+
+}  // namespace
+
+void LoadSteppingOptions::validate() const {
+  auto bad = [](const char* file, const char* key, double v, const char* valid) {
+    throw InputError(file, key, fmt(v), valid);
+  };
+  if (!(target_solid_fraction > 0.0 && target_solid_fraction < 1.0))
+    bad("loading", "loading.target_solid_fraction", target_solid_fraction, "must be in (0, 1)");
+  if (increments < 1) bad("loading", "loading.increments", increments, "must be >= 1");
+  if (!(strain_ratio.minCoeff() >= 0.0 && strain_ratio.maxCoeff() > 0.0))
+    bad("loading", "loading.strain_ratio", strain_ratio.maxCoeff(),
+        "components must be >= 0 and not all 0");
+  if (!(tolerance > 0.0 && tolerance < 1.0))
+    bad("solver", "solver.tolerance", tolerance, "must be in (0, 1)");
+  if (!(stagger_tol > 0.0 && stagger_tol < 1.0))
+    bad("solver", "solver.stagger_tol", stagger_tol, "must be in (0, 1)");
+  if (max_passes < 1) bad("solver", "solver.max_passes", max_passes, "must be >= 1");
+  if (max_cutbacks < 0) bad("solver", "max_cutbacks", max_cutbacks, "must be >= 0");
+}
+
+CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
+                          const Material& material, const Minimizer& minimizer,
+                          const LoadSteppingOptions& options, IncrementObserver& observer) {
+  options.validate();
+  CompactionSummary summary;
+  Totals totals;
+  for (double R0 : bed.R0) {
+    const double V0 = initial_volume(R0);
+    totals.V0 += V0;
+    totals.Vtrue += material.true_solid_volume(V0);
+    totals.mean_R0 += R0 / bed.size();
+  }
+  const double D0 = totals.Vtrue / container.volume();
+  if (!(options.target_solid_fraction > D0))
+    throw InputError("loading", "loading.target_solid_fraction", fmt(options.target_solid_fraction),
+                     "must exceed the initial solid fraction " + fmt(D0) + " of the bed");
+
+  const Schedule schedule(container, totals.Vtrue, options);
+  std::vector<double> Vpl_committed(bed.size());
+  for (int i = 0; i < bed.size(); ++i) Vpl_committed[i] = initial_volume(bed.R0[i]);
+
+  IncrementSolver solver(material, minimizer, options, totals, summary);
+  // The state of the initial bed; its positions are taken as they are (a poured bed is in
+  // equilibrium under its weight, which the compaction leaves out).
+  {
+    const StateUpdateSummary up = update_state(bed, container, material, Vpl_committed, state);
+    summary.seconds_tessellation += up.seconds_tessellation;
+    summary.seconds_geometry += up.seconds_radius;
+    if (!up.ok) {
+      summary.message = "initial state: " + up.message;
+      return summary;
+    }
+  }
+
+  double lambda = 0.0;
+  bool loaded = false;
+  for (int k = 1; k <= options.increments; ++k) {
+    const auto t0 = Clock::now();
+    const double lambda_k = static_cast<double>(k) / options.increments;
+    double step = lambda_k - lambda;
+    int cutbacks = 0;
+    CurveRow totals_row;
+    Attempt a;
+    while (lambda < lambda_k) {
+      const double lambda_try = std::min(lambda + step, lambda_k);
+      const Container next = schedule.at(lambda_try);
+      const Bed saved_bed = bed;
+      const ParticleState saved_state = state;
+      // A loaded bed deforms nearly affinely; a loose one does not (only what the walls touch
+      // moves), and an affine guess would overlap every resting contact.
+      if (loaded) predict(bed.x, container, next);
+      a = solver.solve(bed, next, state, Vpl_committed);
+      totals_row.passes += a.row.passes;
+      totals_row.iterations += a.row.iterations;
+      totals_row.evaluations += a.row.evaluations;
+      if (a.ok) {
+        container = next;
+        lambda = lambda_try;
+        Vpl_committed = state.Vpl;
+        continue;
+      }
+      bed = saved_bed;
+      state = saved_state;
+      ++summary.increments_rejected;
+      if (++cutbacks > options.max_cutbacks) {
+        summary.message = "increment " + std::to_string(k) + " failed after " +
+                          std::to_string(options.max_cutbacks) + " cut-backs: " + a.message;
+        return summary;
+      }
+      step *= 0.5;
+    }
+    CurveRow row = a.row;
+    loaded = row.upper_punch_pressure > 0.0;
+    row.increment = k;
+    row.passes = totals_row.passes;
+    row.iterations = totals_row.iterations;
+    row.evaluations = totals_row.evaluations;
+    row.seconds = seconds_since(t0);
+    summary.increments_done = k;
+    observer.on_increment(row, bed, state, container);
+  }
+  summary.completed = true;
+  return summary;
+}
+
+}  // namespace ets

@@ -1,0 +1,87 @@
+#include "ets/protocol/state_update.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <cstdio>
+#include <cstdlib>
+
+#include "ets/geometry/ball_radius.h"
+#include "ets/geometry/cell.h"
+#include "ets/geometry/laguerre.h"
+#include "ets/model/pressure_law.h"
+#include "ets/model/volume_law.h"
+
+namespace ets {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double relative_change(double before, double after) {
+  const double scale = std::max(std::abs(before), std::abs(after));
+  return scale > 0.0 ? std::abs(after - before) / scale : 0.0;
+}
+
+}  // namespace
+
+double initial_volume(double R0) { return 4.0 * M_PI * R0 * R0 * R0 / 3.0; }
+
+StateUpdateSummary update_state(const Bed& bed, const Container& container,
+                                const Material& material,
+                                const std::vector<double>& Vpl_committed, ParticleState& state) {
+  StateUpdateSummary out;
+  const int n = bed.size();
+  const bool first = state.size() != n;
+  if (first) {
+    state.V.assign(n, 0.0);
+    state.P.assign(n, material.hardness);
+    state.Vpl = Vpl_committed;
+    state.R = bed.R0;
+    state.filled.assign(n, 0);
+  }
+
+  auto t0 = std::chrono::steady_clock::now();
+  const LaguerreCells cells = laguerre_cells(bed.x, bed.R0, container);
+  out.seconds_tessellation = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < n; ++i) {
+    const double V = cells.volume[i];
+    if (!(V > 0.0)) {
+      out.ok = false;
+      out.message = "particle " + std::to_string(i) + " has an empty Laguerre cell (V = " +
+                    std::to_string(V) + " m^3)";
+      return out;
+    }
+    const double V0 = initial_volume(bed.R0[i]);
+    const double Vs = material.pressure_law_solid_volume(V0);
+    const double P = mean_pressure(material, V, Vs);
+    const double Vpl = trial_plastic_volume(material, Vpl_committed[i], V, P, Vs);
+    const double Vt = target_volume(material, Vpl, P);
+
+    const std::vector<ClipPlane> planes =
+        cell_planes(i, bed.x, bed.R0, cells.neighbors[i], container);
+    const double circumradius =
+        cell_polyhedron(bed.x[i], planes, container).max_vertex_distance();
+    const BallRadius radius = solve_ball_radius(planes, V, circumradius, Vt, state.R[i]);
+
+    { double c = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
+      if (c > out.change && getenv("DBG")) fprintf(stderr, "  i=%d P %.6g->%.6g R %.9g->%.9g filled %d->%d V/Vt %.9g V/Vs %.5f\n", i, state.P[i], P, state.R[i], radius.R, state.filled[i], radius.filled, V/Vt, V/Vs);
+    }
+    out.change = std::max({out.change, relative_change(state.P[i], P),
+                           relative_change(state.R[i], radius.R)});
+    state.V[i] = V;
+    state.P[i] = P;
+    state.Vpl[i] = Vpl;
+    state.R[i] = radius.R;
+    state.filled[i] = radius.filled;
+  }
+  out.seconds_radius = seconds_since(t0);
+  if (first) out.change = std::numeric_limits<double>::infinity();
+  return out;
+}
+
+}  // namespace ets

@@ -1,0 +1,182 @@
+// Bad input through the real `ets` binary: each defect stops `ets run` with exit code 2, one
+// error line on stderr naming the key (and the value as written), and no output folder at all.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ScratchDir {
+  fs::path path;
+  explicit ScratchDir(const std::string& tag) {
+    static std::atomic<int> counter{0};
+    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    path = fs::temp_directory_path() /
+           ("ets_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) +
+            "_" + std::to_string(stamp));
+    fs::create_directories(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
+
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+int run_command(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  REQUIRE(out.good());
+}
+
+/// A valid, fast case: a die of radius 2 mm with four touching granules (R0 = 0.5 mm) in a
+/// square at z = R0, compacted axially from D = 1/6 to 0.18 in four increments.
+const char* const kCase = R"(# four granules in a small die
+[container]
+shape = "cylinder"
+radius = 2e-3
+
+[particles]
+file = "bed.csv"
+
+[material]
+hardness = 1e8
+bulk_modulus = 1e10
+alpha = 5
+beta = 3
+porosity = 0
+densification = false
+
+[loading]
+target_solid_fraction = 0.18
+increments = 4
+
+[solver]
+method = "lbfgs"
+tolerance = 1e-6
+stagger = "converged"
+)";
+
+const char* const kBed =
+    "x,y,z,R0\n"
+    "-0.5e-3,-0.5e-3,0.5e-3,0.5e-3\n"
+    "0.5e-3,-0.5e-3,0.5e-3,0.5e-3\n"
+    "-0.5e-3,0.5e-3,0.5e-3,0.5e-3\n"
+    "0.5e-3,0.5e-3,0.5e-3,0.5e-3\n";
+
+/// `text` with its first occurrence of `from` replaced by `to` (which must be there).
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+struct Outcome {
+  int rc;
+  std::string err, log;
+  bool out_exists, running_exists;
+};
+
+/// Writes case.toml and bed.csv into a fresh folder and runs `ets run case.toml --out DIR/out`.
+Outcome run_case_text(const ScratchDir& dir, const std::string& case_text, const std::string& bed,
+                      const std::string& extra_args = "") {
+  write_text(dir / "case.toml", case_text);
+  write_text(dir / "bed.csv", bed);
+  const std::string out = dir / "out";
+  const std::string command = quoted(ETS_BINARY) + " run " + quoted(dir / "case.toml") +
+                              " --out " + quoted(out) + extra_args + " > " +
+                              quoted(dir / "run.log") + " 2> " + quoted(dir / "run.err");
+  Outcome o;
+  o.rc = run_command(command);
+  o.err = slurp(dir / "run.err");
+  o.log = slurp(dir / "run.log");
+  o.out_exists = fs::exists(out);
+  o.running_exists = fs::exists(out + ".running");
+  return o;
+}
+
+struct BadInput {
+  const char* what;
+  std::string case_text, bed, extra_args;
+  std::vector<std::string> expected;  ///< fragments the error line must contain
+};
+
+}  // namespace
+
+TEST_CASE("the four-granule base case of the error tests runs", "[app][cli]") {
+  // Without this the exit-2 checks below could pass for a reason other than the defect.
+  ScratchDir dir("cli_ok");
+  const Outcome o = run_case_text(dir, kCase, kBed);
+  INFO("stdout:\n" << o.log << "stderr:\n" << o.err);
+  CHECK(o.rc == 0);
+  CHECK(o.out_exists);
+  CHECK(!o.running_exists);
+}
+
+TEST_CASE("ets run rejects bad input with exit code 2 and no output folder", "[app][cli]") {
+  const std::string base = kCase;
+  const std::vector<BadInput> cases = {
+      {"a missing required key", replaced(base, "hardness = 1e8\n", ""), kBed, "",
+       {"material.hardness"}},
+      {"a wrong type", replaced(base, "hardness = 1e8", "hardness = \"hard\""), kBed, "",
+       {"material.hardness", "hard"}},
+      {"an out-of-range value", replaced(base, "porosity = 0", "porosity = 1.5"), kBed, "",
+       {"material.porosity", "1.5"}},
+      // "material.hardnes" is a prefix of the valid key's name, so the check includes " = 1".
+      {"an unknown key", replaced(base, "hardness = 1e8\n", "hardness = 1e8\nhardnes = 1\n"), kBed,
+       "", {"material.hardnes = 1"}},
+      {"an unknown --set key", base, kBed, " --set material.softness=3",
+       {"--set", "material.softness", "3"}},
+      {"a particle file with a NaN", base,
+       replaced(kBed, "\n0.5e-3,-0.5e-3,", "\n0.5e-3,nan,"), "",
+       {"bed.csv", "line 3", "column y", "nan"}},
+      // Centre at r = 2.55 mm, beyond the die radius of 2 mm.
+      {"a particle outside the die", base,
+       replaced(kBed, "\n0.5e-3,-0.5e-3,", "\n2.5e-3,-0.5e-3,"), "",
+       {"bed.csv", "row 3", "0.0025"}},
+  };
+
+  for (const BadInput& bad : cases) {
+    DYNAMIC_SECTION(bad.what) {
+      ScratchDir dir("cli_bad");
+      const Outcome o = run_case_text(dir, bad.case_text, bad.bed, bad.extra_args);
+      INFO(bad.what << "\nstdout:\n" << o.log << "stderr:\n" << o.err);
+      CHECK(o.rc == 2);
+      for (const std::string& fragment : bad.expected) {
+        INFO("expected in stderr: " << fragment);
+        CHECK(o.err.find(fragment) != std::string::npos);
+      }
+      CHECK(!o.out_exists);
+      CHECK(!o.running_exists);
+    }
+  }
+}

@@ -1,0 +1,152 @@
+// Ball ∩ half-spaces: the single cap of §9, Monte Carlo volumes, and the derivative identities
+// ∂vol/∂h_f = S_f, ∂vol/∂R = free area and ∂vol/∂n_f = −S_f c_f that the forces rest on.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "ets/geometry/ball_clip.h"
+#include "support/approx.h"
+
+using namespace ets;
+using ets::test::uniform;
+
+namespace {
+
+// Planes of a jittered cube (|h| = a) around the centre, cutting a ball of radius R.
+std::vector<ClipPlane> jittered_cube(std::mt19937_64& rng, double a, double jitter) {
+  std::vector<ClipPlane> planes;
+  int id = 0;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double s : {-1.0, 1.0}) {
+      Vec3 n = Vec3::Zero();
+      n[axis] = s;
+      n += jitter * ets::test::random_unit(rng);
+      planes.push_back({n.normalized(), a * (1 + uniform(rng, -jitter, jitter)), id++});
+    }
+  return planes;
+}
+
+double monte_carlo_volume(double R, const std::vector<ClipPlane>& planes, int samples,
+                          double& standard_error) {
+  std::mt19937_64 rng(7);
+  int hits = 0;
+  for (int s = 0; s < samples; ++s) {
+    const Vec3 y(uniform(rng, -R, R), uniform(rng, -R, R), uniform(rng, -R, R));
+    if (y.squaredNorm() > R * R) continue;
+    bool in = true;
+    for (const auto& p : planes) in = in && y.dot(p.n) <= p.h;
+    hits += in;
+  }
+  const double box = 8 * R * R * R, f = static_cast<double>(hits) / samples;
+  standard_error = box * std::sqrt(f * (1 - f) / samples);
+  return box * f;
+}
+
+}  // namespace
+
+TEST_CASE("single cap of §9", "[geometry][ball_clip]") {
+  const auto b = clip_ball(1.0, {{Vec3::UnitZ(), 0.5, 0}});
+  CHECK_FALSE(b.impinged);
+  CHECK(b.volume == Approx(3.534292).epsilon(1e-6));
+  REQUIRE(b.faces.size() == 1);
+  CHECK(b.faces[0].area == Approx(2.356194).epsilon(1e-6));
+  CHECK((b.faces[0].centroid - Vec3(0, 0, 0.5)).norm() < 1e-15);
+}
+
+TEST_CASE("planes beyond the ball are ignored; a centre outside is a cap or invalid",
+          "[geometry][ball_clip]") {
+  const auto b = clip_ball(1.0, {{Vec3::UnitX(), 1.0, 3}, {-Vec3::UnitX(), 2.0, 4}});
+  CHECK(b.volume == Approx(4 * M_PI / 3).epsilon(1e-15));
+  CHECK(b.faces.empty());
+  // One plane behind the centre: the small side of the ball, a cap of height R + h.
+  const auto behind = clip_ball(1.0, {{Vec3::UnitX(), -0.1, 3}});
+  REQUIRE(behind.valid);
+  CHECK(behind.volume == Approx(M_PI * 0.9 * 0.9 * (3 - 0.9) / 3).epsilon(1e-14));
+  CHECK(clip_ball(1.0, {{Vec3::UnitX(), -1.0, 3}}).volume == 0.0);
+  // Two meeting caps with the centre outside: the exact path cannot apply.
+  CHECK_FALSE(clip_ball(1.0, {{Vec3::UnitX(), -0.1, 3}, {Vec3::UnitY(), 0.2, 4}}).valid);
+}
+
+TEST_CASE("ball ∩ polyhedron volume against Monte Carlo", "[geometry][ball_clip]") {
+  // 4e6 samples: standard error about 4e-4 of the box volume; 5 standard errors is a bound
+  // that a correct volume fails with probability < 1e-6.
+  std::mt19937_64 rng(11);
+  for (double a : {0.95, 0.8, 0.62}) {  // before impingement, impinged, nearly filled
+    const auto planes = jittered_cube(rng, a, 0.08);
+    const auto b = clip_ball(1.0, planes);
+    double se = 0;
+    const double mc = monte_carlo_volume(1.0, planes, 4'000'000, se);
+    CHECK(std::abs(b.volume - mc) < 5 * se);
+  }
+}
+
+TEST_CASE("closed-form and exact paths agree where both apply", "[geometry][ball_clip]") {
+  // Two planes whose caps nearly touch: the closed form is used; tilting one a hair makes the
+  // caps meet and the exact path is used. The volumes must be continuous across the switch.
+  const double R = 1.0, h = 0.75;
+  const double half_angle = std::acos(h / R);
+  auto pair_at = [&](double angle) {
+    return std::vector<ClipPlane>{{Vec3::UnitZ(), h, 0},
+                                  {Vec3(std::sin(angle), 0, std::cos(angle)), h, 1}};
+  };
+  const auto apart = clip_ball(R, pair_at(2 * half_angle + 1e-7));
+  const auto touching = clip_ball(R, pair_at(2 * half_angle - 1e-7));
+  CHECK_FALSE(apart.impinged);
+  CHECK(touching.impinged);
+  CHECK(apart.volume == Approx(touching.volume).epsilon(1e-9));
+  CHECK(apart.free_area == Approx(touching.free_area).epsilon(1e-6));
+  REQUIRE(touching.faces.size() == 2);
+  CHECK(touching.faces[0].area == Approx(M_PI * (R * R - h * h)).epsilon(1e-6));
+}
+
+TEST_CASE("derivatives of the volume: dV/dh = S, dV/dR = free area, dV/dn = -S c",
+          "[geometry][ball_clip]") {
+  // Central differences with step 1e-6 have truncation error ~1e-12 and rounding ~1e-10 on
+  // these O(1) volumes; 1e-6 relative is a safe bound.
+  constexpr double kStep = 1e-6, kFD = 1e-6;
+  std::mt19937_64 rng(5);
+  for (double a : {0.9, 0.72, 0.6}) {
+    const auto planes = jittered_cube(rng, a, 0.1);
+    const double R = 1.0;
+    const auto base = clip_ball(R, planes);
+    // dV/dR
+    const double dR = (clip_ball(R + kStep, planes).volume - clip_ball(R - kStep, planes).volume) /
+                      (2 * kStep);
+    CHECK(dR == Approx(base.free_area).epsilon(kFD));
+    for (const auto& face : base.faces) {
+      const int f = face.id;
+      auto shifted = [&](double dh, const Vec3& dn) {
+        auto p = planes;
+        p[f].h += dh;
+        p[f].n = (p[f].n + dn);  // first order: the normal stays unit up to O(step²)
+        return clip_ball(R, p).volume;
+      };
+      const double dh = (shifted(kStep, Vec3::Zero()) - shifted(-kStep, Vec3::Zero())) / (2 * kStep);
+      CHECK(dh == Approx(face.area).epsilon(kFD));
+      // Rotate the normal in a direction t ⟂ n: dV = −S (c · t) per unit rotation.
+      Vec3 t = face.n.unitOrthogonal();
+      const double dn = (shifted(0, kStep * t) - shifted(0, -kStep * t)) / (2 * kStep);
+      CHECK(dn == Approx(-face.area * face.centroid.dot(t)).margin(kFD * face.area));
+    }
+  }
+}
+
+TEST_CASE("a filled cell: the ball at the circumradius is the polyhedron", "[geometry][ball_clip]") {
+  // Cube of half-side a: circumradius a√3. Volume (2a)³, six faces of area (2a)².
+  const double a = 0.7;
+  std::vector<ClipPlane> cube;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double s : {-1.0, 1.0}) {
+      Vec3 n = Vec3::Zero();
+      n[axis] = s;
+      cube.push_back({n, a, static_cast<int>(cube.size())});
+    }
+  const auto b = clip_ball(a * std::sqrt(3.0), cube);
+  CHECK(b.volume == Approx(8 * a * a * a).epsilon(1e-12));
+  CHECK(std::abs(b.free_area) < 1e-10);
+  REQUIRE(b.faces.size() == 6);
+  for (const auto& f : b.faces) {
+    CHECK(f.area == Approx(4 * a * a).epsilon(1e-12));
+    CHECK((f.centroid - a * f.n).norm() < 1e-12);
+  }
+}

@@ -1,0 +1,130 @@
+// The forces of §6 against finite differences of Π, pair cancellation, translation invariance,
+// and the die's azimuth term.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "ets/mechanics/potential.h"
+#include "support/approx.h"
+#include "support/beds.h"
+
+using namespace ets;
+
+namespace {
+
+struct Scene {
+  Container container;
+  Bed bed;
+  std::vector<double> R, P;
+  PotentialData data() const { return {&container, &bed.R0, &R, &P, nullptr}; }
+};
+
+// A compressed jittered lattice: R up to `grow`·R0 so caps impinge; P varies per particle.
+Scene lattice_scene(double grow, std::uint64_t seed) {
+  Scene s;
+  s.bed = test::jittered_lattice(3, 1.0, 0.08, 0.9, 1.1, seed, s.container);
+  std::mt19937_64 rng(seed + 1);
+  for (int i = 0; i < s.bed.size(); ++i) {
+    s.R.push_back(s.bed.R0[i] * grow * test::uniform(rng, 0.97, 1.03));
+    s.P.push_back(test::uniform(rng, 0.8, 1.5));
+  }
+  return s;
+}
+
+// Particles in a die of radius 2.2, some near the wall and off-axis.
+Scene die_scene(double grow) {
+  Scene s;
+  s.container = Container::cylinder(2.2, 0.0, 3.0);
+  std::mt19937_64 rng(3);
+  const Vec3 centres[] = {{0.3, 0.2, 0.9},  {1.3, 0.4, 1.0},  {-0.5, 1.4, 1.1}, {-1.2, -0.9, 0.9},
+                          {0.6, -1.3, 1.0}, {0.1, 0.1, 2.05}, {1.2, 0.9, 2.1},  {-1.1, 0.6, 2.0}};
+  for (const Vec3& c : centres) {
+    s.bed.x.push_back(c);
+    s.bed.R0.push_back(test::uniform(rng, 0.55, 0.65));
+    s.R.push_back(s.bed.R0.back() * grow);
+    s.P.push_back(test::uniform(rng, 0.9, 1.2));
+  }
+  return s;
+}
+
+// Central differences of Π (step 1e-6 on O(1) coordinates: truncation ~1e-12 times the third
+// derivative, rounding ~1e-16·|Π|/1e-6 ~ 1e-10) compared to 1e-6 relative of the largest force.
+void check_gradient(const Scene& s) {
+  constexpr double kStep = 1e-6, kRelative = 1e-6;
+  const PotentialResult r = evaluate_potential(s.data(), s.bed.x);
+  REQUIRE(r.valid);
+  REQUIRE(r.max_force > 0.0);
+  double worst = 0.0, fmax = 0.0;
+  for (int i = 0; i < s.bed.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      std::vector<Vec3> xp = s.bed.x, xm = s.bed.x;
+      xp[i][a] += kStep;
+      xm[i][a] -= kStep;
+      const double fd = -(evaluate_potential(s.data(), xp).energy -
+                          evaluate_potential(s.data(), xm).energy) / (2 * kStep);
+      worst = std::max(worst, std::abs(fd - r.force[i][a]));
+      fmax = std::max(fmax, std::abs(r.force[i][a]));
+    }
+  CHECK(worst <= kRelative * fmax);
+}
+
+}  // namespace
+
+TEST_CASE("forces are the exact gradient of Π: caps, impinged and filled",
+          "[mechanics][potential]") {
+  for (double grow : {0.9, 1.0, 1.2, 1.8}) {  // caps only ... filled (R beyond the cell)
+    INFO("grow = " << grow);
+    const Scene s = lattice_scene(grow, 17);
+    const PotentialResult r = evaluate_potential(s.data(), s.bed.x);
+    if (grow >= 1.2) CHECK(r.impinged > 0);
+    check_gradient(s);
+  }
+}
+
+TEST_CASE("die forces include the azimuth term and are exact", "[mechanics][potential]") {
+  for (double grow : {1.4, 1.8, 2.5}) {
+    INFO("grow = " << grow);
+    const Scene s = die_scene(grow);
+    const PotentialResult r = evaluate_potential(s.data(), s.bed.x);
+    CHECK(r.wall_force[static_cast<int>(Wall::Die)] > 0.0);
+    check_gradient(s);
+  }
+}
+
+TEST_CASE("pair forces cancel: the net force is the wall force", "[mechanics][potential]") {
+  const Scene s = lattice_scene(1.2, 5);
+  const PotentialResult r = evaluate_potential(s.data(), s.bed.x);
+  Vec3 net = Vec3::Zero();
+  for (const Vec3& f : r.force) net += f;
+  // Σ_i f_i = Σ wall terms = −Σ_w F_w n_w for the plane walls of the box.
+  const auto& w = r.wall_force;
+  const Vec3 walls(w[int(Wall::XLow)] - w[int(Wall::XHigh)], w[int(Wall::YLow)] - w[int(Wall::YHigh)],
+                   w[int(Wall::Bottom)] - w[int(Wall::Top)]);
+  CHECK((net - walls).norm() <= 1e-12 * r.max_force * s.bed.size());
+}
+
+TEST_CASE("translating the whole bed changes nothing", "[mechanics][potential]") {
+  Scene s = lattice_scene(1.15, 9);
+  const PotentialResult a = evaluate_potential(s.data(), s.bed.x);
+  const Vec3 shift(0.37, -0.21, 0.44);
+  for (Vec3& x : s.bed.x) x += shift;
+  s.container.lo += shift;
+  s.container.hi += shift;
+  const PotentialResult b = evaluate_potential(s.data(), s.bed.x);
+  // Shifted coordinates round differently: 1e-12 relative.
+  CHECK(b.energy == Approx(a.energy).epsilon(1e-12));
+  for (int i = 0; i < s.bed.size(); ++i) CHECK((a.force[i] - b.force[i]).norm() <= 1e-12 * a.max_force);
+}
+
+TEST_CASE("a symmetric lattice is in equilibrium with equal punch forces", "[mechanics][potential]") {
+  Scene s;
+  s.bed = test::jittered_lattice(3, 1.0, 0.0, 1.0, 1.0, 1, s.container);
+  s.R.assign(s.bed.size(), 0.58);
+  s.P.assign(s.bed.size(), 2.0);
+  const PotentialResult r = evaluate_potential(s.data(), s.bed.x);
+  CHECK(r.residual_ratio < 1e-12);
+  // Nine particles touch each punch with a cap of h = 0.5: F = 9 P π (R² − h²).
+  const double expected = 9 * 2.0 * M_PI * (0.58 * 0.58 - 0.25);
+  CHECK(r.wall_force[int(Wall::Top)] == Approx(expected).epsilon(1e-12));
+  CHECK(r.wall_force[int(Wall::Bottom)] == Approx(expected).epsilon(1e-12));
+}

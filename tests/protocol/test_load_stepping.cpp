@@ -1,0 +1,116 @@
+// Load stepping end to end on small beds: converged increments, the punch force balance the
+// residual allows, and FIRE against L-BFGS.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "ets/mechanics/potential.h"
+#include "ets/protocol/load_stepping.h"
+#include "ets/protocol/state_update.h"
+#include "ets/solve/fire.h"
+#include "ets/solve/lbfgs.h"
+#include "support/approx.h"
+#include "support/beds.h"
+
+using namespace ets;
+
+namespace {
+
+struct Rows : IncrementObserver {
+  std::vector<CurveRow> rows;
+  void on_increment(const CurveRow& r, const Bed&, const ParticleState&, const Container&) override {
+    rows.push_back(r);
+  }
+};
+
+Material demo_material() {
+  Material m;
+  m.hardness = 50e6;
+  m.bulk_modulus = 7e9;
+  m.porosity = 0.25;
+  m.densification = true;
+  return m;
+}
+
+// Eight granules in a die of radius 1.6 mm: two layers of four, slightly jittered.
+Bed small_die_bed(Container& die) {
+  Bed bed;
+  std::mt19937_64 rng(4);
+  const double r = 0.5e-3;
+  for (int layer = 0; layer < 2; ++layer)
+    for (int q = 0; q < 4; ++q) {
+      const double phi = M_PI / 2 * q + layer * M_PI / 4;
+      bed.x.push_back(Vec3(0.75e-3 * std::cos(phi), 0.75e-3 * std::sin(phi), r + layer * 1.6 * r) +
+                      2e-5 * Vec3(test::uniform(rng, -1, 1), test::uniform(rng, -1, 1), 0));
+      bed.R0.push_back(r * test::uniform(rng, 0.95, 1.05));
+    }
+  double top = 0;
+  for (int i = 0; i < bed.size(); ++i) top = std::max(top, bed.x[i].z() + bed.R0[i]);
+  die = Container::cylinder(1.6e-3, 0.0, top);
+  return bed;
+}
+
+}  // namespace
+
+TEST_CASE("a small die run converges and the punch forces balance", "[protocol][load_stepping]") {
+  Container die;
+  Bed bed = small_die_bed(die);
+  ParticleState state;
+  LoadSteppingOptions o;
+  o.target_solid_fraction = 0.55;
+  o.increments = 8;
+  Rows rows;
+  const LbfgsMinimizer lbfgs(LbfgsOptions{});
+  const CompactionSummary s = compact(bed, die, state, demo_material(), lbfgs, o, rows);
+  REQUIRE(s.completed);
+  REQUIRE(rows.rows.size() == 8);
+  const CurveRow& last = rows.rows.back();
+  CHECK(last.solid_fraction == Approx(0.55).epsilon(1e-12));
+  CHECK(last.residual_ratio <= o.tolerance);
+  CHECK(last.stagger_change <= o.stagger_tol);
+  CHECK(last.upper_punch_pressure > 0.0);
+  // Σ_i f_iz = F_bottom − F_top (die faces push horizontally), so the punch forces may differ
+  // by at most N · max|f_i| = N · residual · F̄.
+  const PotentialData data{&die, &bed.R0, &state.R, &state.P, nullptr};
+  const PotentialResult r = evaluate_potential(data, bed.x);
+  const double top = r.wall_force[int(Wall::Top)], bottom = r.wall_force[int(Wall::Bottom)];
+  CHECK(std::abs(top - bottom) <= bed.size() * r.residual_ratio * r.mean_force);
+  CHECK(last.lower_punch_pressure == Approx(last.upper_punch_pressure).epsilon(1e-4));
+}
+
+TEST_CASE("FIRE and L-BFGS reach the same final state", "[protocol][load_stepping]") {
+  auto run = [](const Minimizer& m) {
+    Container box;
+    Bed bed = test::jittered_lattice(2, 1e-3, 0.02, 0.98, 1.02, 7, box);
+    ParticleState state;
+    LoadSteppingOptions o;
+    o.target_solid_fraction = 0.8;
+    o.increments = 6;
+    o.strain_ratio = Vec3(1, 1, 1);
+    Material mat = demo_material();
+    mat.porosity = 0.0;
+    Rows rows;
+    const CompactionSummary s = compact(bed, box, state, mat, m, o, rows);
+    REQUIRE(s.completed);
+    return rows.rows.back();
+  };
+  const CurveRow fire = run(FireMinimizer(FireOptions{}));
+  const CurveRow lbfgs = run(LbfgsMinimizer(LbfgsOptions{}));
+  CHECK(fire.upper_punch_pressure > 0.0);
+  // Both stop at residual 1e-6 and stagger 1e-6: the same equilibrium to ~1e-5 at worst.
+  CHECK(test::rel_diff(fire.upper_punch_pressure, lbfgs.upper_punch_pressure) <= 1e-4);
+  CHECK(test::rel_diff(fire.die_wall_pressure, lbfgs.die_wall_pressure) <= 1e-4);
+}
+
+TEST_CASE("a target below the initial solid fraction is an input error", "[protocol][load_stepping]") {
+  Container die;
+  Bed bed = small_die_bed(die);
+  ParticleState state;
+  LoadSteppingOptions o;
+  o.target_solid_fraction = 0.05;
+  Rows rows;
+  const LbfgsMinimizer lbfgs(LbfgsOptions{});
+  REQUIRE_THROWS_WITH(compact(bed, die, state, demo_material(), lbfgs, o, rows),
+                      Catch::Contains("loading.target_solid_fraction") &&
+                          Catch::Contains("initial solid fraction"));
+}
