@@ -12,12 +12,14 @@ class InputError : public std::runtime_error {
   InputError(const std::string& file, const std::string& key, const std::string& value,
              const std::string& valid)
       : std::runtime_error(file + ": " + key + " = " + value + ": " + valid),
-        file_(file), key_(key) {}
+        file_(file), key_(key), value_(value), valid_(valid) {}
   const std::string& file() const { return file_; }
   const std::string& key() const { return key_; }
+  const std::string& value() const { return value_; }
+  const std::string& valid() const { return valid_; }
 
  private:
-  std::string file_, key_;
+  std::string file_, key_, value_, valid_;
 };
 
 }  // namespace ets

@@ -36,6 +36,11 @@ class Observer : public IncrementObserver {
   int increments_;
 };
 
+// Each pass is solved to this fraction of the case tolerance, so that the state update that
+// ends a converged stagger (a change below stagger_tol) leaves the residual of the reported
+// state below the tolerance itself (see docs/numerics.md).
+constexpr double kSolveMargin = 0.5;
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -53,7 +58,7 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   options.stagger_tol = spec.solver.stagger_tol;
   options.max_passes = spec.solver.max_passes;
   options.validate();
-  const auto minimizer = make_minimizer(spec.solver.method, spec.solver.tolerance,
+  const auto minimizer = make_minimizer(spec.solver.method, kSolveMargin * spec.solver.tolerance,
                                         spec.solver.max_iterations);
 
   InitialBed initial = make_initial_bed(spec);

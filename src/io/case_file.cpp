@@ -215,6 +215,7 @@ class Reader {
       : root_(root), path_(std::move(path)), overridden_(std::move(overridden)) {}
 
   const std::string& path() const { return path_; }
+  bool overridden(const std::string& key) const { return overridden_.count(key) > 0; }
 
   [[noreturn]] void fail(const std::string& key, const std::string& value,
                          const std::string& valid) const {
@@ -421,7 +422,13 @@ Material read_material(const Reader& r) {
   m.beta = r.real("material", "beta", any_real(), "", m.beta);
   m.porosity = r.real("material", "porosity", any_real(), "", m.porosity);
   m.densification = r.boolean("material", "densification").value_or(m.densification);
-  m.validate(r.path());
+  try {
+    m.validate(r.path());
+  } catch (const InputError& e) {
+    // A violated constraint whose key came from --set is reported as the override's fault.
+    if (r.overridden(e.key())) throw InputError(kSetFile, e.key(), e.value(), e.valid());
+    throw;
+  }
   return m;
 }
 

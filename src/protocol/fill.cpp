@@ -19,6 +19,13 @@ namespace {
 // the same to that overlap, and the conditioning is 1e4 times better. Weights scale with R0³.
 constexpr double kSettleWeight = 1e-3;
 
+// The bed settles with radii this much below the free radius (sphere of volume V0(1 − H̄/κ)),
+// so that once the weights are gone every resting contact (overlap ~1.6e-4 R0) is open by
+// ~1.8e-3 R0: the compaction starts from a just-touching, force-free poured bed. Settled at the
+// free radius, an unloaded bed would first have to relax its weight-carrying overlaps, and a
+// bed whose forces all tend to zero has no residual ratio that can fall.
+constexpr double kSettleShrink = 1e-3;
+
 // Uniform in [0, 1) from the top 53 bits: the same sequence on every standard library.
 double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
@@ -123,7 +130,7 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
   for (double r : bed.R0) mean_R0 += r / bed.size();
   const double mean_weight = kSettleWeight * material.hardness * mean_R0 * mean_R0;
   for (int i = 0; i < bed.size(); ++i) {
-    R[i] = bed.R0[i] * std::cbrt(1.0 - material.hardness / material.bulk_modulus);
+    R[i] = bed.R0[i] * std::cbrt(1.0 - material.hardness / material.bulk_modulus) * (1.0 - kSettleShrink);
     weight[i] = Vec3(0, 0, -mean_weight * std::pow(bed.R0[i] / mean_R0, 3));
   }
   const PotentialData data{&open, &bed.R0, &R, &P, &weight};

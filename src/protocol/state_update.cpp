@@ -4,8 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <cstdio>
-#include <cstdlib>
 
 #include "ets/geometry/ball_radius.h"
 #include "ets/geometry/cell.h"
@@ -68,9 +66,6 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
         cell_polyhedron(bed.x[i], planes, container).max_vertex_distance();
     const BallRadius radius = solve_ball_radius(planes, V, circumradius, Vt, state.R[i]);
 
-    { double c = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
-      if (c > out.change && getenv("DBG")) fprintf(stderr, "  i=%d P %.6g->%.6g R %.9g->%.9g filled %d->%d V/Vt %.9g V/Vs %.5f\n", i, state.P[i], P, state.R[i], radius.R, state.filled[i], radius.filled, V/Vt, V/Vs);
-    }
     out.change = std::max({out.change, relative_change(state.P[i], P),
                            relative_change(state.R[i], radius.R)});
     state.V[i] = V;
