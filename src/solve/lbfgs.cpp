@@ -2,7 +2,7 @@
 //
 // NLopt knows nothing of the residual ratio, so the objective callback does the bookkeeping:
 // it stops the run (nlopt::forced_stop) at the first evaluation with residual <= tolerance,
-// remembers the lowest-residual finite point in case the run ends otherwise, and hides
+// remembers the lowest-energy finite point in case the run ends otherwise, and hides
 // non-finite evaluations from NLopt (see lbfgs.h). NLopt's C++ API reports forced stops,
 // roundoff and failures by throwing; each is mapped to a Termination here, so none escapes.
 // Exceptions thrown by the Objective itself are carried across NLopt's C code in an
@@ -48,7 +48,7 @@ struct Run {
   Eigen::VectorXd gradient;         // gradient of the current evaluation
   Eigen::VectorXd finite_gradient;  // gradient of the last finite evaluation
   bool any_finite = false;
-  Eigen::VectorXd best_x;           // lowest residual ratio among finite evaluations
+  Eigen::VectorXd best_x;           // lowest energy among finite evaluations (or converged)
   Evaluation best;
   double lowest_energy = std::numeric_limits<double>::infinity();
   int evaluations = 0;
@@ -87,7 +87,10 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
     return HUGE_VAL;
   }
 
-  if (!run.any_finite || e.residual_ratio < run.best.residual_ratio) {
+  // The point to return: the lowest energy, which is where a descent method has made its
+  // progress (the residual ratio is relative to the forces of each point, so a lower one is
+  // not a point nearer equilibrium); a converged point replaces it below.
+  if (!run.any_finite || e.energy < run.best.energy) {
     run.best_x = run.point;
     run.best = e;
   }
@@ -100,6 +103,8 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
   run.finite_gradient = run.gradient;
   if (grad) Eigen::Map<Eigen::VectorXd>(grad, n) = run.gradient;
   if (e.residual_ratio <= run.tolerance) {
+    run.best_x = run.point;
+    run.best = e;
     run.converged = true;
     run.stopping = true;
     throw nlopt::forced_stop();

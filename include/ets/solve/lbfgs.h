@@ -31,8 +31,8 @@ struct LbfgsOptions {
   void validate() const;
 };
 
-/// Returns the converged point on Converged, otherwise the finite point with the lowest residual
-/// ratio seen (the start point if no evaluation was finite). NLopt does not expose its
+/// Returns the converged point on Converged, otherwise the finite point with the lowest energy
+/// seen (the start point if no evaluation was finite). NLopt does not expose its
 /// iteration count, so summary.iterations counts the evaluations that lowered the energy below
 /// every earlier finite one (accepted or improving line-search trials); evaluations counts
 /// every call of the Objective. Exceptions thrown by the Objective propagate unchanged.
