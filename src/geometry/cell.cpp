@@ -32,11 +32,17 @@ std::vector<ClipPlane> cell_planes(int i, const std::vector<Vec3>& x, const std:
 
 ConvexPolyhedron cell_polyhedron(const Vec3& xi, const std::vector<ClipPlane>& planes,
                                  const Container& container) {
-  // Exactly the container's bounding box: its faces coincide with the punches (and, in a box,
-  // with every wall), so those walls cut nothing and only name their faces. In the die it also
-  // bounds the few wall cells that the radical planes and the particle's own tangent plane
-  // leave open (all neighbours on the inner side); without it they would reach any box used.
-  const Vec3 lo = container.lo, hi = container.hi;
+  // The container's bounding box: its faces coincide with the punches (and, in a box, with
+  // every wall), so those walls cut nothing and only name their faces. In the die it is twice
+  // as wide as the die: a wall cell bounded by its own tangent plane (§5) reaches past x = ±Rd
+  // or y = ±Rd near the axes, and a box of the die's width would clip it there, a clip that
+  // the particle's shape (ball ∩ planes) does not see. Only cells the planes leave open (all
+  // neighbours on the inner side) still end at the wide box.
+  Vec3 lo = container.lo, hi = container.hi;
+  if (container.shape == ContainerShape::Cylinder) {
+    lo.head<2>() *= 2.0;
+    hi.head<2>() *= 2.0;
+  }
   ConvexPolyhedron cell = ConvexPolyhedron::box(lo - xi, hi - xi);
   // The intersection does not depend on the order, so clip by the nearest planes first: they
   // cut the most, and once a plane lies beyond every vertex so do all the remaining ones.

@@ -10,23 +10,17 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <sstream>
 #include <string>
 
-#include "ets/error.h"
+#include "option_check.h"
 
 namespace ets {
 namespace {
 
-template <class T>
-std::string str(T value) {
-  std::ostringstream os;
-  os << value;
-  return os.str();
-}
+using detail::str;
 
 void require(bool ok, const char* name, double value, const std::string& valid) {
-  if (!ok) throw InputError("solver", std::string("solver.fire.") + name, str(value), valid);
+  detail::require_option(ok, "fire", name, value, valid);
 }
 
 bool finite(const Evaluation& e, const Eigen::VectorXd& gradient) {

@@ -14,27 +14,21 @@
 #include <exception>
 #include <limits>
 #include <new>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <nlopt.hpp>
 
-#include "ets/error.h"
+#include "option_check.h"
 
 namespace ets {
 namespace {
 
-template <class T>
-std::string str(T value) {
-  std::ostringstream os;
-  os << value;
-  return os.str();
-}
+using detail::str;
 
 void require(bool ok, const char* name, double value, const std::string& valid) {
-  if (!ok) throw InputError("solver", std::string("solver.lbfgs.") + name, str(value), valid);
+  detail::require_option(ok, "lbfgs", name, value, valid);
 }
 
 /// State shared with the NLopt callback.

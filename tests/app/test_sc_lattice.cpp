@@ -1,74 +1,25 @@
 // End-to-end check of the §9 simple-cubic table (ets-model.md): cases/sc_lattice_box.toml, a
 // 3×3×3 lattice of touching equal granules in a box, compacted isotropically through the real
 // `ets` binary to each tabulated solid fraction, then re-checked by `ets verify`.
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 #include <algorithm>
-#include <atomic>
-#include <chrono>
-#include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "ets/io/results.h"
 #include "support/approx.h"
+#include "support/cli.h"
 
-namespace fs = std::filesystem;
+using ets::test::quoted;
 using ets::test::rel_diff;
+using ets::test::run_command;
+using ets::test::ScratchDir;
+using ets::test::slurp;
+using ets::test::split_commas;
 
 namespace {
-
-/// A fresh directory under the system temp folder, unique per process and per instance, removed
-/// with everything in it when the test ends (pass or fail).
-struct ScratchDir {
-  fs::path path;
-  explicit ScratchDir(const std::string& tag) {
-    static std::atomic<int> counter{0};
-    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-    path = fs::temp_directory_path() /
-           ("ets_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) +
-            "_" + std::to_string(stamp));
-    fs::create_directories(path);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-/// Runs a shell command and returns the process's exit code (-1 when it did not exit normally).
-int run_command(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> split_commas(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream s(line);
-  while (std::getline(s, field, ',')) out.push_back(field);
-  return out;
-}
 
 /// The last data row of a CSV file, keyed by the header's column names.
 std::map<std::string, double> last_csv_row(const std::string& path) {

@@ -350,13 +350,13 @@ TEST_CASE("die: the cells cover the die and exceed it by a bounded sliver", "[la
   // of 2πRd/w cells per unit height, relative to πRd²: at most w²/(3 Rd²) = 5.3 % for w = d.
   // (Cells clipped by the bounding box alone would exceed the die by up to 4/π − 1 = 27 %.)
   //
-  // Measurement: the excess is also estimated independently by Monte Carlo over the bounding
-  // box: a point beyond the die surface belongs to the particle of least power distance, and
+  // Measurement: the excess is also estimated independently by Monte Carlo over the cells'
+  // bounding box: a point beyond the die surface belongs to the particle of least power distance, and
   // is in its cell when it is inside that particle's tangent plane. The two agree within 4
   // standard errors (a correct result fails with probability 6e-5; the seed is fixed).
   constexpr double kFlatBound = 0.053;
   constexpr double kStandardErrors = 4.0;
-  constexpr int kSamples = 200000;
+  constexpr int kSamples = 800000;
   constexpr int kParticles = 200;
   const double Rd = 2.5 * kMm;
   const double R = 0.5 * kMm;
@@ -374,9 +374,11 @@ TEST_CASE("die: the cells cover the die and exceed it by a bounded sliver", "[la
   const LaguerreCells cells = ets::laguerre_cells(bed.x, bed.R0, die);
   const double excess = sum(cells.volume) - die.volume();
 
+  // Cells are clipped by a box twice the die's width (cell.cpp): sample that box.
+  const Vec3 lo(-2 * Rd, -2 * Rd, 0.0), hi(2 * Rd, 2 * Rd, height);
   int hits = 0;
   for (int s = 0; s < kSamples; ++s) {
-    const Vec3 y = die.lo + Vec3(u(rng), u(rng), u(rng)).cwiseProduct(die.hi - die.lo);
+    const Vec3 y = lo + Vec3(u(rng), u(rng), u(rng)).cwiseProduct(hi - lo);
     const double ry = std::hypot(y.x(), y.y());
     if (ry <= Rd) continue;
     int owner = 0;
@@ -392,7 +394,7 @@ TEST_CASE("die: the cells cover the die and exceed it by a bounded sliver", "[la
     const double ro = std::hypot(xo.x(), xo.y());
     hits += (y.x() * xo.x() + y.y() * xo.y()) / ro <= Rd;
   }
-  const double box_volume = (die.hi - die.lo).prod();
+  const double box_volume = (hi - lo).prod();
   const double frac = static_cast<double>(hits) / kSamples;
   const double estimate = box_volume * frac;
   const double standard_error = box_volume * std::sqrt(frac * (1.0 - frac) / kSamples);
