@@ -67,8 +67,15 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
     }
     out.impinged += ball.impinged;
     out.energy += P[i] * ball.removed_volume;
+    double Pi = P[i];
+    if (data.feedback) {
+      const double Vt = (*data.Vt)[i], k = (*data.feedback)[i] * P[i] / Vt;
+      const double excess = ball.volume - Vt;
+      out.energy += 0.5 * k * excess * excess;
+      Pi -= k * excess;
+    }
     for (const FaceContact& f : ball.faces) {
-      const double PS = P[i] * f.area;
+      const double PS = Pi * f.area;
       if (is_wall_id(f.id)) {
         const Wall w = wall_of(f.id);
         Vec3 term = -PS * f.n;
@@ -126,7 +133,8 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
 
   for (int i = 0; i < n; ++i) out.max_force = std::max(out.max_force, out.force[i].norm());
   out.mean_force = out.contacts ? sum_force / out.contacts : 0.0;
-  out.residual_ratio = out.mean_force > 0.0 ? out.max_force / out.mean_force : 0.0;
+  const double reference = std::max(out.mean_force, data.force_floor);
+  out.residual_ratio = reference > 0.0 ? out.max_force / reference : 0.0;
   return out;
 }
 

@@ -135,7 +135,10 @@ class StaggerAcceleration {
     }
     last_f_ = f;
     last_g_ = g;
-    if (history_f_.empty()) return;
+    if (history_f_.empty()) {
+      limit(frozen, updated);
+      return;
+    }
     const int m = static_cast<int>(history_f_.size());
     Eigen::MatrixXd dF(f.size(), m), dG(f.size(), m);
     for (int j = 0; j < m; ++j) {
@@ -146,13 +149,16 @@ class StaggerAcceleration {
     const Eigen::VectorXd next = g - dG * gamma;
     if (!next.allFinite() || (next.array() <= 0.0).any()) {  // keep R, P > 0: plain update
       reset();
+      limit(frozen, updated);
       return;
     }
     unpack(next, updated);
+    limit(frozen, updated);
   }
 
  private:
   static constexpr int kDepth = 6;  // secant pairs kept
+  static constexpr double kMaxStep = 0.02;  // relative change of R, P̄ per pass
 
   static Eigen::VectorXd pack(const ParticleState& st) {
     const int n = st.size();
@@ -168,6 +174,15 @@ class StaggerAcceleration {
     for (int i = 0; i < n; ++i) {
       st.R[i] = v[i];
       st.P[i] = v[n + i];
+    }
+  }
+  // Caps each particle's relative change of R and P̄ in one pass, so that a particle whose
+  // update jumps (a near-filled cell: R leaps to the circumradius) moves a little and its
+  // positions stay in the same basin, instead of hopping between two configurations.
+  static void limit(const ParticleState& frozen, ParticleState& next) {
+    for (int i = 0; i < frozen.size(); ++i) {
+      next.R[i] = std::clamp(next.R[i], frozen.R[i] * (1.0 - kMaxStep), frozen.R[i] * (1.0 + kMaxStep));
+      next.P[i] = std::clamp(next.P[i], frozen.P[i] * (1.0 - kMaxStep), frozen.P[i] * (1.0 + kMaxStep));
     }
   }
   void reset() {
@@ -187,8 +202,11 @@ class IncrementSolver {
                   const Totals& totals, CompactionSummary& summary)
       : material_(m), minimizer_(minimizer), options_(o), totals_(totals), summary_(summary) {}
 
+  /// `loaded`: the bed carried load at the last converged increment. The volume feedback
+  /// (potential.h) is used only then: in a loose bed at first contact it stiffens particles
+  /// that are about to lose their contacts, and L-BFGS stalls on it.
   Attempt solve(Bed& bed, const Container& container, ParticleState& state,
-                const std::vector<double>& Vpl_committed) {
+                const std::vector<double>& Vpl_committed, bool loaded) {
     Attempt a;
     // The state of the predicted positions: R and P̄ of the new cells, before any pass.
     const StateUpdateSummary first = update_state(bed, container, material_, Vpl_committed, state);
@@ -200,7 +218,9 @@ class IncrementSolver {
     }
     StaggerAcceleration acceleration;
     for (int pass = 1;; ++pass) {
-      const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr};
+      const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
+                               loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
+                               kForceFloor * fallback_force()};
       // A minimiser that stalls is restarted from where it stopped, with the force scale of
       // that point: contacts that formed during the pass may carry forces far from the scale
       // of its start (NLopt's fixed gradient test then ends the run early).
@@ -217,7 +237,7 @@ class IncrementSolver {
         a.row.evaluations += objective.evaluations();
         s = run;
         if (std::isfinite(run.residual_ratio)) bed.x = objective.to_positions(u);
-        if (run.converged() || run.termination != Termination::Stalled) break;
+        if (run.converged() || (run.termination != Termination::Stalled && run.termination != Termination::Failed)) break;
       }
       a.row.passes = pass;
       a.row.solve_residual_ratio = s.residual_ratio;
@@ -242,7 +262,9 @@ class IncrementSolver {
         return a;
       }
       const auto t1 = Clock::now();
-      const PotentialResult r = evaluate_potential(data, bed.x);
+      const PotentialData report{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr,
+                                 nullptr, kForceFloor * fallback_force()};
+      const PotentialResult r = evaluate_potential(report, bed.x);
       summary_.seconds_geometry += seconds_since(t1);
       a.row.stagger_change = up.change;
       const CurveRow m = measure(container, totals_, r);
@@ -350,7 +372,7 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       // A loaded bed deforms nearly affinely; a loose one does not (only what the walls touch
       // moves), and an affine guess would overlap every resting contact.
       if (loaded) predict(bed.x, container, next);
-      a = solver.solve(bed, next, state, Vpl_committed);
+      a = solver.solve(bed, next, state, Vpl_committed, loaded);
       totals_row.passes += a.row.passes;
       totals_row.iterations += a.row.iterations;
       totals_row.evaluations += a.row.evaluations;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "ets/geometry/ball_clip.h"
 #include "ets/geometry/ball_radius.h"
 #include "ets/geometry/cell.h"
 #include "ets/geometry/laguerre.h"
@@ -23,6 +24,20 @@ double relative_change(double before, double after) {
   return scale > 0.0 ? std::abs(after - before) / scale : 0.0;
 }
 
+// The stiffness c of the volume feedback (potential.h) that mimics the R solve: squeezing a
+// face by δh loses S·δh of volume, the R solve then grows R by S·δh / A_free, which adds
+// 2πR·δR of area to every cap face; the feedback adds c·P̄·S·δh·S_g/Vt to face g. Equal for a
+// face of the mean area S̄: c = 2πR·Vt / (S̄·A_free). A particle without contacts responds not
+// at all (c = 0); near filling A_free → 0 and c is capped.
+double volume_feedback(const ClippedBall& ball, double R, double Vt) {
+  constexpr double kMaxFeedback = 30.0;
+  if (ball.faces.empty() || !(ball.free_area > 0.0)) return ball.faces.empty() ? 0.0 : kMaxFeedback;
+  double S = 0.0;
+  for (const FaceContact& f : ball.faces) S += f.area;
+  S /= static_cast<double>(ball.faces.size());
+  return std::min(kMaxFeedback, 2.0 * M_PI * R * Vt / (S * ball.free_area));
+}
+
 }  // namespace
 
 double initial_volume(double R0) { return 4.0 * M_PI * R0 * R0 * R0 / 3.0; }
@@ -39,6 +54,8 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     state.Vpl = Vpl_committed;
     state.R = bed.R0;
     state.filled.assign(n, 0);
+    state.Vt.assign(n, 0.0);
+    state.feedback.assign(n, 0.0);
   }
 
   auto t0 = std::chrono::steady_clock::now();
@@ -73,6 +90,8 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     state.Vpl[i] = Vpl;
     state.R[i] = radius.R;
     state.filled[i] = radius.filled;
+    state.Vt[i] = Vt;
+    state.feedback[i] = radius.filled ? 0.0 : volume_feedback(clip_ball(radius.R, planes), radius.R, Vt);
   }
   out.seconds_radius = seconds_since(t0);
   if (first) out.change = std::numeric_limits<double>::infinity();

@@ -15,8 +15,15 @@ namespace {
 struct Scene {
   Container container;
   Bed bed;
-  std::vector<double> R, P;
-  PotentialData data() const { return {&container, &bed.R0, &R, &P, nullptr}; }
+  std::vector<double> R, P, Vt, feedback;
+  PotentialData data() const {
+    PotentialData d{&container, &bed.R0, &R, &P, nullptr};
+    if (!feedback.empty()) {
+      d.Vt = &Vt;
+      d.feedback = &feedback;
+    }
+    return d;
+  }
 };
 
 // A compressed jittered lattice: R up to `grow`·R0 so caps impinge; P varies per particle.
@@ -127,4 +134,33 @@ TEST_CASE("a symmetric lattice is in equilibrium with equal punch forces", "[mec
   const double expected = 9 * 2.0 * M_PI * (0.58 * 0.58 - 0.25);
   CHECK(r.wall_force[int(Wall::Top)] == Approx(expected).epsilon(1e-12));
   CHECK(r.wall_force[int(Wall::Bottom)] == Approx(expected).epsilon(1e-12));
+}
+
+TEST_CASE("the volume feedback is exact and vanishes where vol = Vt", "[mechanics][potential]") {
+  Scene s = lattice_scene(1.2, 21);
+  const PotentialResult plain = evaluate_potential(s.data(), s.bed.x);
+  // Π is linear in each P̄_i with slope 4πR_i³/3 − vol Ω_i, so a difference in P̄_i gives each
+  // particle's current volume exactly (up to rounding); targets equal to them are consistent.
+  s.feedback.assign(s.bed.size(), 8.0);
+  s.Vt.assign(s.bed.size(), 0.0);
+  Scene probe = s;
+  probe.feedback.clear();
+  for (int i = 0; i < s.bed.size(); ++i) {
+    const double dP = 1e-3;
+    probe.P[i] += dP;
+    const double removed = (evaluate_potential(probe.data(), probe.bed.x).energy - plain.energy) / dP;
+    probe.P[i] -= dP;
+    s.Vt[i] = 4.0 * M_PI * std::pow(s.R[i], 3) / 3.0 - removed;
+  }
+  // Consistent targets: the feedback adds nothing (rounding of the volumes: 1e-6 of the force).
+  const PotentialResult consistent = evaluate_potential(s.data(), s.bed.x);
+  for (int i = 0; i < s.bed.size(); ++i)
+    CHECK((consistent.force[i] - plain.force[i]).norm() <= 1e-6 * plain.max_force);
+  // Targets 3 % above: the feedback pushes, and its forces are still the exact gradient.
+  for (double& v : s.Vt) v *= 1.03;
+  const PotentialResult pushed = evaluate_potential(s.data(), s.bed.x);
+  double moved = 0.0;
+  for (int i = 0; i < s.bed.size(); ++i) moved = std::max(moved, (pushed.force[i] - plain.force[i]).norm());
+  CHECK(moved > 1e-3 * plain.max_force);
+  check_gradient(s);
 }

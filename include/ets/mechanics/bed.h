@@ -21,6 +21,10 @@ struct ParticleState {
   std::vector<double> Vpl;     ///< plastic volume (trial value of this increment), m³
   std::vector<double> R;       ///< current radius R_i, m
   std::vector<char> filled;    ///< 1 when Ω_i = C_i
+  std::vector<double> Vt;      ///< target volume Vpl(1 − P̄/κ), m³
+  /// Numerical, not model: the dimensionless stiffness c_i of the volume feedback a pass adds
+  /// to Π (potential.h), an estimate of how strongly R_i would respond to a volume change.
+  std::vector<double> feedback;
   int size() const { return static_cast<int>(R.size()); }
 };
 

@@ -21,7 +21,7 @@ struct PotentialResult {
   std::array<double, kWallCount> wall_force{};
   double mean_force = 0.0;      ///< F̄: mean magnitude of the nonzero contact forces, N
   double max_force = 0.0;       ///< max_i |f_i|, N
-  double residual_ratio = 0.0;  ///< max_i |f_i| / F̄ (0 when there is no force at all)
+  double residual_ratio = 0.0;  ///< max_i |f_i| / max(F̄, force_floor) (0 without force)
   int contacts = 0;             ///< number of nonzero contact forces in F̄ (pairs + walls)
   int impinged = 0;             ///< particles that needed the exact (non-cap) geometry
 };
@@ -35,7 +35,21 @@ struct PotentialData {
   /// Optional constant body force per particle (gravity during the fill), N; adds −b_i·x_i to
   /// Π. Each nonzero body force also counts as a force in F̄.
   const std::vector<Vec3>* body_force = nullptr;
+  /// Optional volume feedback of a stagger pass: target volumes Vt_i (m³) and stiffnesses c_i.
+  /// Adds Σ_i ½ (c_i P̄_i / Vt_i)(vol Ω_i − Vt_i)² to Π, i.e. the faces of particle i push
+  /// with P̄_i (1 + c_i (Vt_i − vol Ω_i)/Vt_i) instead of P̄_i. The term and its gradient
+  /// vanish where vol Ω_i = Vt_i, which holds at every converged state (R solves exactly that),
+  /// so it changes the iterates of the stagger, never its fixed point.
+  const std::vector<double>* Vt = nullptr;
+  const std::vector<double>* feedback = nullptr;
+  /// Forces below this (N) count as no load: the residual ratio is max|f_i| / max(F̄, floor).
+  /// A bed that can take the walls' displacement by rearranging has a force-free equilibrium,
+  /// which a minimiser only approaches; max|f|/F̄ of vanishing forces stays O(1) on the way.
+  double force_floor = 0.0;
 };
+
+/// The force floor of a bed: kForceFloor·H̄·R̄0², the force on a contact of area 1e-9 R̄0².
+inline constexpr double kForceFloor = 1e-9;
 
 /// Π, forces and residual at x. Faces are assembled face by face (§6): each face of C_j shared
 /// with k adds −P̄_j S n + P̄_j S (c − x_j)/d to f_j and −P̄_j S (c − x_k)/d to f_k; a wall face
