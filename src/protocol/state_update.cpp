@@ -54,9 +54,9 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     state.Vpl = Vpl_committed;
     state.R = bed.R0;
     state.filled.assign(n, 0);
-    state.Vt.assign(n, 0.0);
-    state.feedback.assign(n, 0.0);
   }
+  state.Vt.resize(n);        // derived: a state read back from a file may lack them
+  state.feedback.resize(n);
 
   auto t0 = std::chrono::steady_clock::now();
   const LaguerreCells cells = laguerre_cells(bed.x, bed.R0, container);
