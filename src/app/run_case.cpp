@@ -60,6 +60,11 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   options.validate();
   const auto minimizer = make_minimizer(spec.solver.method, kSolveMargin * spec.solver.tolerance,
                                         spec.solver.max_iterations);
+  // FIRE finishes L-BFGS passes that run out of energy digits (see load_stepping.cpp).
+  const auto polish = spec.solver.method == Method::Lbfgs
+                          ? make_minimizer(Method::Fire, kSolveMargin * spec.solver.tolerance,
+                                           spec.solver.max_iterations)
+                          : nullptr;
 
   InitialBed initial = make_initial_bed(spec);
   RunSummary summary;
@@ -75,7 +80,7 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   ParticleState state;
   Container container = initial.container;
   const CompactionSummary c = compact(initial.bed, container, state, spec.material, *minimizer,
-                                      options, observer);
+                                      options, observer, polish.get());
 
   summary.status = c.completed ? "converged" : "stopped";
   summary.message = c.completed ? "reached the target solid fraction" : c.message;
@@ -85,6 +90,7 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   if (summary.has_final) summary.final = output.rows().back();
   summary.increments_done = c.increments_done;
   summary.increments_rejected = c.increments_rejected;
+  summary.polished_passes = c.polished_passes;
   summary.particles = initial.bed.size();
   summary.method = to_string(spec.solver.method);
   summary.tolerance = spec.solver.tolerance;

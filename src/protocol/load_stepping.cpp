@@ -198,9 +198,10 @@ class StaggerAcceleration {
 // One load step at fixed walls: stagger passes of minimise → update until consistent.
 class IncrementSolver {
  public:
-  IncrementSolver(const Material& m, const Minimizer& minimizer, const LoadSteppingOptions& o,
-                  const Totals& totals, CompactionSummary& summary)
-      : material_(m), minimizer_(minimizer), options_(o), totals_(totals), summary_(summary) {}
+  IncrementSolver(const Material& m, const Minimizer& minimizer, const Minimizer* polish,
+                  const LoadSteppingOptions& o, const Totals& totals, CompactionSummary& summary)
+      : material_(m), minimizer_(minimizer), polish_(polish), options_(o), totals_(totals),
+        summary_(summary) {}
 
   /// `loaded`: the bed carried load at the last converged increment. The volume feedback
   /// (potential.h) is used only then: in a loose bed at first contact it stiffens particles
@@ -221,27 +222,20 @@ class IncrementSolver {
       const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
                                loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
                                kForceFloor * fallback_force()};
-      // A minimiser that stalls is restarted from where it stopped, with the force scale of
-      // that point: contacts that formed during the pass may carry forces far from the scale
-      // of its start (NLopt's fixed gradient test then ends the run early).
-      MinimizerSummary s;
-      for (int restart = 0; restart <= kMaxRestarts; ++restart) {
-        EquilibriumObjective objective(data, bed.x, totals_.mean_R0, fallback_force());
-        Eigen::VectorXd u = objective.to_scaled(bed.x);
-        const auto t0 = Clock::now();
-        const MinimizerSummary run = minimizer_.minimize(objective, u);
-        const double wall = seconds_since(t0);
-        summary_.seconds_geometry += objective.seconds();
-        summary_.seconds_minimisation += std::max(0.0, wall - objective.seconds());
-        a.row.iterations += run.iterations;
-        a.row.evaluations += objective.evaluations();
-        s = run;
-        if (std::isfinite(run.residual_ratio)) bed.x = objective.to_positions(u);
-        if (run.converged() || (run.termination != Termination::Stalled && run.termination != Termination::Failed)) break;
+      MinimizerSummary s = minimise(minimizer_, data, bed, a.row);
+      // L-BFGS compares energies, which run out of digits near a residual of 1e-7..1e-6 on
+      // large dense beds; FIRE uses forces only and finishes such a pass from where it stopped.
+      if (!s.converged() && polish_ && std::isfinite(s.residual_ratio)) {
+        s = minimise(*polish_, data, bed, a.row);
+        ++summary_.polished_passes;
       }
       a.row.passes = pass;
       a.row.solve_residual_ratio = s.residual_ratio;
-      if (!s.converged()) {
+      // Passes aim below the tolerance (run_case builds the minimiser with a margin); one that
+      // stalls short of that but within the tolerance (L-BFGS runs out of energy digits near
+      // 1e-7 on large beds) still counts: the increment is accepted only on the residual of
+      // its updated state.
+      if (!s.converged() && !(s.residual_ratio <= options_.tolerance)) {
         a.message = std::string("minimiser: ") + to_string(s.termination) + " (" + s.message +
                     "), residual ratio " + fmt(s.residual_ratio) + " in pass " + std::to_string(pass);
         return a;
@@ -289,6 +283,30 @@ class IncrementSolver {
     }
   }
 
+  // One minimisation of a pass. A minimiser that stalls or fails is restarted from its
+  // lowest-energy point, with the force scale of that point: contacts that formed during the
+  // pass may carry forces far from the scale of its start (NLopt's fixed gradient test then
+  // ends the run early), and a fresh L-BFGS memory can get past a failed line search.
+  MinimizerSummary minimise(const Minimizer& minimizer, const PotentialData& data, Bed& bed,
+                            CurveRow& counts) {
+    MinimizerSummary s;
+    for (int restart = 0; restart <= kMaxRestarts; ++restart) {
+      EquilibriumObjective objective(data, bed.x, totals_.mean_R0, fallback_force());
+      Eigen::VectorXd u = objective.to_scaled(bed.x);
+      const auto t0 = Clock::now();
+      s = minimizer.minimize(objective, u);
+      const double wall = seconds_since(t0);
+      summary_.seconds_geometry += objective.seconds();
+      summary_.seconds_minimisation += std::max(0.0, wall - objective.seconds());
+      counts.iterations += s.iterations;
+      counts.evaluations += objective.evaluations();
+      if (std::isfinite(s.residual_ratio)) bed.x = objective.to_positions(u);
+      const bool stuck = s.termination == Termination::Stalled || s.termination == Termination::Failed;
+      if (s.converged() || !stuck) break;
+    }
+    return s;
+  }
+
  private:
   static constexpr int kMaxRestarts = 10;
   // The force scale of a pass that starts without contacts: H̄·R0².
@@ -296,6 +314,7 @@ class IncrementSolver {
 
   const Material& material_;
   const Minimizer& minimizer_;
+  const Minimizer* polish_;
   const LoadSteppingOptions& options_;
   const Totals& totals_;
   CompactionSummary& summary_;
@@ -323,7 +342,8 @@ void LoadSteppingOptions::validate() const {
 
 CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
                           const Material& material, const Minimizer& minimizer,
-                          const LoadSteppingOptions& options, IncrementObserver& observer) {
+                          const LoadSteppingOptions& options, IncrementObserver& observer,
+                          const Minimizer* polish) {
   options.validate();
   CompactionSummary summary;
   Totals totals;
@@ -342,7 +362,7 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
   std::vector<double> Vpl_committed(bed.size());
   for (int i = 0; i < bed.size(); ++i) Vpl_committed[i] = initial_volume(bed.R0[i]);
 
-  IncrementSolver solver(material, minimizer, options, totals, summary);
+  IncrementSolver solver(material, minimizer, polish, options, totals, summary);
   // The state of the initial bed; its positions are taken as they are (a poured bed is in
   // equilibrium under its weight, which the compaction leaves out).
   {

@@ -17,6 +17,7 @@ struct RunSummary {
   CurveRow final;                ///< the last converged increment (when has_final)
   int increments_done = 0;
   int increments_rejected = 0;   ///< cut back or failed
+  int polished_passes = 0;       ///< L-BFGS passes that FIRE finished
   int particles = 0;
   std::string method;            ///< "fire" | "lbfgs"
   double tolerance = 0.0;        ///< residual ratio

@@ -39,16 +39,19 @@ struct CompactionSummary {
   std::string message;         ///< the reason when not completed
   int increments_done = 0;
   int increments_rejected = 0; ///< failed attempts that were cut back
+  int polished_passes = 0;     ///< passes the polishing minimiser finished
   double seconds_tessellation = 0.0;
   double seconds_geometry = 0.0;      ///< in potential evaluations
   double seconds_minimisation = 0.0;  ///< in the minimisers, outside the evaluations
 };
 
 /// Compacts `bed` in `container` from the bed's current positions. On return, bed, state and
-/// container hold the last converged increment. Throws InputError when the target solid
-/// fraction is not above the initial one (the bed's D and the target are named).
+/// container hold the last converged increment. `polish`, when given, finishes a pass that
+/// `minimizer` leaves unconverged (FIRE after L-BFGS). Throws InputError when the target
+/// solid fraction is not above the initial one (the bed's D and the target are named).
 CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
                           const Material& material, const Minimizer& minimizer,
-                          const LoadSteppingOptions& options, IncrementObserver& observer);
+                          const LoadSteppingOptions& options, IncrementObserver& observer,
+                          const Minimizer* polish = nullptr);
 
 }  // namespace ets
