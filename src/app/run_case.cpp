@@ -15,8 +15,8 @@ namespace {
 // Writes the result files and one progress line per increment.
 class Observer : public IncrementObserver {
  public:
-  Observer(RunOutput& output, std::ostream& progress, int increments)
-      : output_(output), progress_(progress), increments_(increments) {}
+  Observer(RunOutput& output, std::ostream& progress, int increments, int max_cutbacks)
+      : output_(output), progress_(progress), increments_(increments), max_cutbacks_(max_cutbacks) {}
 
   void on_increment(const CurveRow& r, const Bed& bed, const ParticleState& state,
                     const Container& container) override {
@@ -30,10 +30,17 @@ class Observer : public IncrementObserver {
     progress_ << line << std::flush;
   }
 
+  void on_cutback(int increment, int cutbacks, const std::string& reason) override {
+    progress_ << "ets: [" << increment << "] attempt failed (" << reason << "); "
+              << (cutbacks <= max_cutbacks_ ? "retrying with step 1/" + std::to_string(1 << cutbacks)
+                                           : std::string("giving up"))
+              << "\n" << std::flush;
+  }
+
  private:
   RunOutput& output_;
   std::ostream& progress_;
-  int increments_;
+  int increments_, max_cutbacks_;
 };
 
 // Each pass is solved to this fraction of the case tolerance, so that the state update that
@@ -76,7 +83,7 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   }
 
   RunOutput output(out_dir, spec);
-  Observer observer(output, progress, spec.loading.increments);
+  Observer observer(output, progress, spec.loading.increments, options.max_cutbacks);
   ParticleState state;
   Container container = initial.container;
   const CompactionSummary c = compact(initial.bed, container, state, spec.material, *minimizer,

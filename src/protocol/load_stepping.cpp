@@ -405,7 +405,8 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       bed = saved_bed;
       state = saved_state;
       ++summary.increments_rejected;
-      if (++cutbacks > options.max_cutbacks) {
+      observer.on_cutback(k, ++cutbacks, a.message);
+      if (cutbacks > options.max_cutbacks) {
         summary.message = "increment " + std::to_string(k) + " failed after " +
                           std::to_string(options.max_cutbacks) + " cut-backs: " + a.message;
         return summary;

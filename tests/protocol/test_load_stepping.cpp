@@ -18,9 +18,11 @@ namespace {
 
 struct Rows : IncrementObserver {
   std::vector<CurveRow> rows;
+  std::vector<int> cutbacks;
   void on_increment(const CurveRow& r, const Bed&, const ParticleState&, const Container&) override {
     rows.push_back(r);
   }
+  void on_cutback(int, int n, const std::string&) override { cutbacks.push_back(n); }
 };
 
 Material demo_material() {
@@ -113,4 +115,25 @@ TEST_CASE("a target below the initial solid fraction is an input error", "[proto
   REQUIRE_THROWS_WITH(compact(bed, die, state, demo_material(), lbfgs, o, rows),
                       Catch::Contains("loading.target_solid_fraction") &&
                           Catch::Contains("initial solid fraction"));
+}
+
+TEST_CASE("a failing increment is cut back five times, then the run stops", "[protocol][load_stepping]") {
+  // One L-BFGS evaluation per pass cannot balance a loaded bed: every loaded attempt fails.
+  Container die;
+  Bed bed = small_die_bed(die);
+  ParticleState state;
+  LoadSteppingOptions o;
+  o.target_solid_fraction = 0.55;
+  o.increments = 8;
+  Rows rows;
+  LbfgsOptions starved;
+  starved.max_evaluations = 1;
+  const LbfgsMinimizer lbfgs(starved);
+  const CompactionSummary s = compact(bed, die, state, demo_material(), lbfgs, o, rows);
+  CHECK_FALSE(s.completed);
+  CHECK_THAT(s.message, Catch::Contains("cut-backs"));
+  CHECK(rows.cutbacks == std::vector<int>{1, 2, 3, 4, 5, 6});
+  CHECK(s.increments_rejected == 6);
+  // Increments before the failing one stay reported, and the bed is the last converged one.
+  CHECK(static_cast<int>(rows.rows.size()) == s.increments_done);
 }

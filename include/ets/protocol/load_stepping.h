@@ -32,6 +32,11 @@ class IncrementObserver {
   virtual ~IncrementObserver() = default;
   virtual void on_increment(const CurveRow& row, const Bed& bed, const ParticleState& state,
                             const Container& container) = 0;
+  /// An attempt at increment `increment` failed for `reason` and is retried with a step
+  /// 2^-cutbacks of the nominal one (cutbacks > max_cutbacks: the run stops).
+  virtual void on_cutback(int increment, int cutbacks, const std::string& reason) {
+    (void)increment, (void)cutbacks, (void)reason;
+  }
 };
 
 struct CompactionSummary {
