@@ -384,6 +384,11 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
     int cutbacks = 0;
     CurveRow totals_row;
     Attempt a;
+    // Sub-steps of a cut-back increment may converge before a later one fails for good; the
+    // run then ends at the last reported increment, so that files and curve agree.
+    const Bed start_bed = bed;
+    const ParticleState start_state = state;
+    const Container start_container = container;
     while (lambda < lambda_k) {
       const double lambda_try = std::min(lambda + step, lambda_k);
       const Container next = schedule.at(lambda_try);
@@ -409,6 +414,9 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       if (cutbacks > options.max_cutbacks) {
         summary.message = "increment " + std::to_string(k) + " failed after " +
                           std::to_string(options.max_cutbacks) + " cut-backs: " + a.message;
+        bed = start_bed;
+        state = start_state;
+        container = start_container;
         return summary;
       }
       step *= 0.5;

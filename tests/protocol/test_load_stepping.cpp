@@ -117,8 +117,31 @@ TEST_CASE("a target below the initial solid fraction is an input error", "[proto
                           Catch::Contains("initial solid fraction"));
 }
 
+// Minimises normally for its first `healthy` calls, fails for `failed` calls (one pass with
+// all its restarts: the increment is cut back), minimises normally for `again` more (a sub-step
+// of the cut-back increment converges), then always fails.
+class FailingAfter : public Minimizer {
+ public:
+  FailingAfter(const Minimizer& inner, int healthy, int failed, int again)
+      : inner_(inner), healthy_(healthy), failed_(failed), again_(again) {}
+  MinimizerSummary minimize(Objective& objective, Eigen::VectorXd& x) const override {
+    const int call = calls_++;
+    const int back = healthy_ + failed_;
+    if (call < healthy_ || (call >= back && call < back + again_)) return inner_.minimize(objective, x);
+  MinimizerSummary s;
+    s.termination = Termination::Failed;
+    s.message = "made to fail";
+    s.residual_ratio = 1.0;
+    return s;
+  }
+
+ private:
+  const Minimizer& inner_;
+  int healthy_, failed_, again_;
+  mutable int calls_ = 0;
+};
+
 TEST_CASE("a failing increment is cut back five times, then the run stops", "[protocol][load_stepping]") {
-  // One L-BFGS evaluation per pass cannot balance a loaded bed: every loaded attempt fails.
   Container die;
   Bed bed = small_die_bed(die);
   ParticleState state;
@@ -126,14 +149,17 @@ TEST_CASE("a failing increment is cut back five times, then the run stops", "[pr
   o.target_solid_fraction = 0.55;
   o.increments = 8;
   Rows rows;
-  LbfgsOptions starved;
-  starved.max_evaluations = 1;
-  const LbfgsMinimizer lbfgs(starved);
-  const CompactionSummary s = compact(bed, die, state, demo_material(), lbfgs, o, rows);
+  const LbfgsMinimizer lbfgs(LbfgsOptions{});
+  // kMaxRestarts + 1 = 11 failed calls fail one pass.
+  const FailingAfter failing(lbfgs, 12, 11, 3);  // a few increments, then a failing one
+  const CompactionSummary s = compact(bed, die, state, demo_material(), failing, o, rows);
   CHECK_FALSE(s.completed);
-  CHECK_THAT(s.message, Catch::Contains("cut-backs"));
-  CHECK(rows.cutbacks == std::vector<int>{1, 2, 3, 4, 5, 6});
-  CHECK(s.increments_rejected == 6);
-  // Increments before the failing one stay reported, and the bed is the last converged one.
+  CHECK_THAT(s.message, Catch::Contains("cut-backs") && Catch::Contains("made to fail"));
+  REQUIRE(rows.cutbacks.size() >= 6);  // the one-off failure, then the final run of them
+  CHECK(rows.cutbacks.back() == 6);
+  // Increments before the failing one stay reported, and the run ends in the state of the
+  // last of them (not of a converged sub-step of the failed increment).
+  REQUIRE(!rows.rows.empty());
   CHECK(static_cast<int>(rows.rows.size()) == s.increments_done);
+  CHECK(die.hi.z() == rows.rows.back().punch_position);
 }
