@@ -87,8 +87,8 @@ struct Totals {
   double V0 = 0.0, Vtrue = 0.0, mean_R0 = 0.0;
 };
 
-CurveRow measure(const Container& c, const Totals& totals, const PotentialResult& r) {
-  CurveRow row;
+// Fills the measured columns of `row` (the counts are the caller's).
+void measure(const Container& c, const Totals& totals, const PotentialResult& r, CurveRow& row) {
   row.punch_position = c.hi.z();
   row.solid_fraction = totals.Vtrue / c.volume();
   row.granule_fraction = totals.V0 / c.volume();
@@ -101,7 +101,6 @@ CurveRow measure(const Container& c, const Totals& totals, const PotentialResult
                                 w[static_cast<int>(Wall::YLow)] + w[static_cast<int>(Wall::YHigh)];
   row.die_wall_pressure = side / c.side_wall_area();
   row.residual_ratio = r.residual_ratio;
-  return row;
 }
 
 struct Attempt {
@@ -210,9 +209,7 @@ class IncrementSolver {
                 const std::vector<double>& Vpl_committed, bool loaded) {
     Attempt a;
     // The state of the predicted positions: R and P̄ of the new cells, before any pass.
-    const StateUpdateSummary first = update_state(bed, container, material_, Vpl_committed, state);
-    summary_.seconds_tessellation += first.seconds_tessellation;
-    summary_.seconds_geometry += first.seconds_radius;
+    const StateUpdateSummary first = update(bed, container, Vpl_committed, state);
     if (!first.ok) {
       a.message = "state update: " + first.message;
       return a;
@@ -248,9 +245,7 @@ class IncrementSolver {
         }
 
       const ParticleState frozen = state;
-      const StateUpdateSummary up = update_state(bed, container, material_, Vpl_committed, state);
-      summary_.seconds_tessellation += up.seconds_tessellation;
-      summary_.seconds_geometry += up.seconds_radius;
+      const StateUpdateSummary up = update(bed, container, Vpl_committed, state);
       if (!up.ok) {
         a.message = "state update: " + up.message;
         return a;
@@ -260,15 +255,8 @@ class IncrementSolver {
                                  nullptr, kForceFloor * fallback_force()};
       const PotentialResult r = evaluate_potential(report, bed.x);
       summary_.seconds_geometry += seconds_since(t1);
+      measure(container, totals_, r, a.row);
       a.row.stagger_change = up.change;
-      const CurveRow m = measure(container, totals_, r);
-      const CurveRow counts = a.row;
-      a.row = m;
-      a.row.passes = counts.passes;
-      a.row.iterations = counts.iterations;
-      a.row.evaluations = counts.evaluations;
-      a.row.solve_residual_ratio = counts.solve_residual_ratio;
-      a.row.stagger_change = counts.stagger_change;
       if (options_.stagger == Stagger::Lagged ||
           (up.change <= options_.stagger_tol && r.residual_ratio <= options_.tolerance)) {
         a.ok = true;
@@ -281,6 +269,14 @@ class IncrementSolver {
       }
       acceleration.apply(frozen, state);
     }
+  }
+
+  StateUpdateSummary update(const Bed& bed, const Container& container,
+                            const std::vector<double>& Vpl_committed, ParticleState& state) {
+    const StateUpdateSummary up = update_state(bed, container, material_, Vpl_committed, state);
+    summary_.seconds_tessellation += up.seconds_tessellation;
+    summary_.seconds_geometry += up.seconds_radius;
+    return up;
   }
 
   // One minimisation of a pass. A minimiser that stalls or fails is restarted from its
