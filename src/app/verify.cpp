@@ -38,12 +38,7 @@ VerifyReport verify_result(const std::string& dir) {
       initial_container(spec.container, spec.container.shape == ContainerShape::Cylinder
                                             ? spec.container.z_top
                                             : spec.container.size.z());
-  ParticleState state;
-  state.V = table.state.V;
-  state.P = table.state.P;
-  state.Vpl = table.state.Vpl;
-  state.R = table.state.R;
-  state.filled = table.state.filled;
+  ParticleState state = table.state;  // the stored state, recomputed in place below
   const StateUpdateSummary up = update_state(bed, container, spec.material, table.state.Vpl, state);
 
   VerifyReport report;

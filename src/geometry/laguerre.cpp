@@ -78,6 +78,7 @@ LaguerreCells laguerre_cells(const std::vector<Vec3>& x, const std::vector<doubl
   LaguerreCells cells;
   cells.volume.assign(n, 0.0);
   cells.neighbors.assign(n, {});
+  cells.circumradius.assign(n, 0.0);
 
   std::vector<std::vector<int>> candidates(n);
   std::vector<char> present(n, 0);
@@ -89,6 +90,7 @@ LaguerreCells laguerre_cells(const std::vector<Vec3>& x, const std::vector<doubl
     const ConvexPolyhedron cell =
         cell_polyhedron(x[i], cell_planes(ii, x, R0, candidates[i], container), container);
     cells.volume[i] = cell.volume();
+    cells.circumradius[i] = cell.max_vertex_distance();
     std::vector<int>& nb = cells.neighbors[i];
     for (const PolyFace& f : cell.faces()) {
       if (f.id >= 0 && twice_area(f) > 0.0) nb.push_back(f.id);

@@ -79,9 +79,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
 
     const std::vector<ClipPlane> planes =
         cell_planes(i, bed.x, bed.R0, cells.neighbors[i], container);
-    const double circumradius =
-        cell_polyhedron(bed.x[i], planes, container).max_vertex_distance();
-    const BallRadius radius = solve_ball_radius(planes, V, circumradius, Vt, state.R[i]);
+    const BallRadius radius = solve_ball_radius(planes, V, cells.circumradius[i], Vt, state.R[i]);
 
     out.change = std::max({out.change, relative_change(state.P[i], P),
                            relative_change(state.R[i], radius.R)});

@@ -201,6 +201,7 @@ TEST_CASE("simple cubic lattice: every cell is a cube", "[laguerre]") {
         if (i + 1 < kSide) expected.push_back(index(i + 1, j, k));
         INFO("site " << i << ", " << j << ", " << k);
         CHECK(cells.volume[p] == Approx(a * a * a).epsilon(kCell));
+        CHECK(cells.circumradius[p] == Approx(0.5 * std::sqrt(3.0) * a).epsilon(kCell));
         // The 8-fold degenerate Delaunay cubes: the diagonal neighbours only touch at edges
         // and corners and must not count.
         CHECK(cells.neighbors[p] == expected);

@@ -10,6 +10,9 @@ namespace ets {
 struct LaguerreCells {
   /// vol(C_i), m³. 0 for a point whose cell is empty (hidden by its neighbours' weights).
   std::vector<double> volume;
+  /// Largest distance from x_i to a vertex of C_i (its circumradius seen from x_i), m; 0 when
+  /// the cell is empty.
+  std::vector<double> circumradius;
   /// Indices j of the particles sharing a face (of positive area) with C_i, ascending.
   std::vector<std::vector<int>> neighbors;
 };
