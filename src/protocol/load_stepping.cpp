@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -215,6 +216,8 @@ class IncrementSolver {
       return a;
     }
     StaggerAcceleration acceleration;
+    double best_change = std::numeric_limits<double>::infinity();
+    int best_pass = 0;
     for (int pass = 1;; ++pass) {
       const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
                                loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
@@ -262,9 +265,15 @@ class IncrementSolver {
         a.ok = true;
         return a;
       }
-      if (pass >= options_.max_passes) {
+      if (up.change < best_change) {
+        best_change = up.change;
+        best_pass = pass;
+      }
+      if (pass >= options_.max_passes || pass - best_pass >= kStagnantPasses) {
         a.message = "stagger did not converge in " + std::to_string(pass) +
-                    " passes: change " + fmt(up.change) + ", residual ratio " + fmt(r.residual_ratio);
+                    " passes: change " + fmt(up.change) + " (best " + fmt(best_change) +
+                    " in pass " + std::to_string(best_pass) + "), residual ratio " +
+                    fmt(r.residual_ratio);
         return a;
       }
       acceleration.apply(frozen, state);
@@ -305,6 +314,9 @@ class IncrementSolver {
 
  private:
   static constexpr int kMaxRestarts = 10;
+  // A stagger whose change has not reached a new low in this many passes is cycling, not
+  // converging: the increment is cut back instead of running out its max_passes.
+  static constexpr int kStagnantPasses = 12;
   // The force scale of a pass that starts without contacts: H̄·R0².
   double fallback_force() const { return material_.hardness * totals_.mean_R0 * totals_.mean_R0; }
 
