@@ -6,8 +6,8 @@
 #include <limits>
 
 #include "ets/geometry/ball_clip.h"
-#include "ets/geometry/cell.h"
-#include "ets/geometry/neighbor_grid.h"
+#include "ets/mechanics/contact_planes.h"
+#include "ets/mechanics/particle_forces.h"
 
 namespace ets {
 namespace {
@@ -20,85 +20,47 @@ struct PairTerm {
 
 }  // namespace
 
-double interaction_cutoff(double R, double R0, double R0_max) {
-  return R + std::sqrt(std::max(0.0, R * R - R0 * R0 + R0_max * R0_max));
+VolumeFeedback volume_feedback(const PotentialData& data, int i) {
+  if (!data.feedback) return {};
+  const double Vt = (*data.Vt)[i];
+  return {(*data.feedback)[i] * (*data.P)[i] / Vt, Vt};
 }
 
 PotentialResult evaluate_potential(const PotentialData& data, const std::vector<Vec3>& x) {
-  const Container& container = *data.container;
-  const std::vector<double>& R0 = *data.R0;
-  const std::vector<double>& R = *data.R;
   const std::vector<double>& P = *data.P;
   const int n = static_cast<int>(x.size());
 
   PotentialResult out;
   out.force.assign(n, Vec3::Zero());
-  const double R0_max = n ? *std::max_element(R0.begin(), R0.end()) : 0.0;
-  std::vector<double> cutoff(n);
-  double cell = 0.0;
-  for (int i = 0; i < n; ++i) {
-    cutoff[i] = interaction_cutoff(R[i], R0[i], R0_max);
-    cell = std::max(cell, cutoff[i]);
-  }
-  const NeighborGrid grid(x, cell > 0.0 ? cell : 1.0);
+  const ContactPlanes contacts(*data.container, *data.R0, *data.R, x);
 
   std::vector<std::vector<PairTerm>> pairs(n);
   double sum_force = 0.0;
   std::vector<ClipPlane> planes;
   for (int i = 0; i < n; ++i) {
-    planes.clear();
-    const Vec3& xi = x[i];
-    bool coincident = false;
-    grid.for_each_within(xi, cutoff[i], [&](int j) {
-      if (j == i) return;
-      if (x[j] == xi) {
-        coincident = true;
-        return;
-      }
-      const ClipPlane p = radical_plane(xi, R0[i], x[j], R0[j], j);
-      if (p.h < R[i]) planes.push_back(p);
-    });
-    container.wall_planes(xi, R[i], planes);
-    const ClippedBall ball = coincident ? ClippedBall{} : clip_ball(R[i], planes);
-    if (coincident || !ball.valid) {
+    const bool separate = contacts.planes(i, planes);
+    const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes) : ClippedBall{};
+    if (!separate || !ball.valid) {
       out.valid = false;
       out.energy = std::numeric_limits<double>::infinity();
       return out;
     }
     out.impinged += ball.impinged;
-    out.energy += P[i] * ball.removed_volume;
-    double Pi = P[i];
-    if (data.feedback) {
-      const double Vt = (*data.Vt)[i], k = (*data.feedback)[i] * P[i] / Vt;
-      const double excess = ball.volume - Vt;
-      out.energy += 0.5 * k * excess * excess;
-      Pi -= k * excess;
-    }
-    for (const FaceContact& f : ball.faces) {
-      const double PS = Pi * f.area;
-      if (is_wall_id(f.id)) {
-        const Wall w = wall_of(f.id);
-        Vec3 term = -PS * f.n;
-        if (w == Wall::Die) {
-          const double r = std::hypot(xi.x(), xi.y());
-          const Vec3 e_theta(-xi.y() / r, xi.x() / r, 0.0);
-          term -= PS * f.centroid.dot(e_theta) / r * e_theta;
-        }
-        out.force[i] += term;
-        out.wall_force[static_cast<int>(w)] += PS;
-        const double magnitude = term.norm();
+    const ParticleForces pf = particle_forces(ball, x[i], x, P[i], volume_feedback(data, i));
+    out.energy += pf.energy;
+    for (const FaceTerm& t : pf.faces) {
+      out.force[i] += t.on_i;
+      if (is_wall_id(t.id)) {
+        out.wall_force[static_cast<int>(wall_of(t.id))] += t.pressure_area;
+        const double magnitude = t.on_i.norm();
         if (magnitude > 0.0) {
           sum_force += magnitude;
           ++out.contacts;
         }
         continue;
       }
-      const int k = f.id;
-      const double d = (x[k] - xi).norm();
-      const Vec3 on_i = -PS * f.n + PS * f.centroid / d;
-      out.force[i] += on_i;
-      out.force[k] -= on_i;
-      pairs[i].push_back({k, on_i});
+      out.force[t.id] -= t.on_i;
+      pairs[i].push_back({t.id, t.on_i});
     }
   }
 

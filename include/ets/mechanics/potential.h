@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "ets/geometry/container.h"
+#include "ets/mechanics/particle_forces.h"
 
 namespace ets {
 
@@ -57,8 +58,8 @@ inline constexpr double kForceFloor = 1e-9;
 /// the azimuth). A pair's force in F̄ is the sum of its terms from faces jk and kj.
 PotentialResult evaluate_potential(const PotentialData& data, const std::vector<Vec3>& x);
 
-/// The largest distance at which particle j's radical plane can cut ball i:
-/// h_ij < R_i ⇔ d < R_i + sqrt(R_i² − R0_i² + R0_j²), taken with R0_j = R0_max.
-double interaction_cutoff(double R, double R0, double R0_max);
+/// The feedback of particle i in `data` (k = 0 when the pass has none).
+VolumeFeedback volume_feedback(const PotentialData& data, int i);
+
 
 }  // namespace ets

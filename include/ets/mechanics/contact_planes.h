@@ -1,0 +1,36 @@
+#pragma once
+// The clipping planes of each particle's ball at positions x with frozen radii: radical planes
+// of the neighbours closer than R_i, then the walls closer than R_i (ets-model.md §4). Shared
+// by the potential and its Hessian so that both see the same contacts.
+#include <vector>
+
+#include "ets/geometry/container.h"
+#include "ets/geometry/neighbor_grid.h"
+
+namespace ets {
+
+class ContactPlanes {
+ public:
+  /// R0, R: initial and current radii (m), one per particle of x. The references must outlive
+  /// this object.
+  ContactPlanes(const Container& container, const std::vector<double>& R0,
+                const std::vector<double>& R, const std::vector<Vec3>& x);
+
+  /// The planes with h < R_i of particle i (out is overwritten). Returns false when another
+  /// centre coincides with x_i (no plane exists between them).
+  bool planes(int i, std::vector<ClipPlane>& out) const;
+
+ private:
+  const Container& container_;
+  const std::vector<double>& R0_;
+  const std::vector<double>& R_;
+  const std::vector<Vec3>& x_;
+  std::vector<double> cutoff_;
+  NeighborGrid grid_;
+};
+
+/// The largest distance at which particle j's radical plane can cut ball i:
+/// h_ij < R_i ⇔ d < R_i + sqrt(R_i² − R0_i² + R0_j²), taken with R0_j = R0_max.
+double interaction_cutoff(double R, double R0, double R0_max);
+
+}  // namespace ets
