@@ -9,7 +9,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CHOLMOD REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -24,7 +26,7 @@ add_library(ets_core STATIC ${ETS_SOURCES})
 target_include_directories(ets_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_link_libraries(ets_core
   PUBLIC Eigen3::Eigen
-  PRIVATE NLopt::nlopt CGAL::CGAL tomlplusplus::tomlplusplus CLI11::CLI11)
+  PRIVATE NLopt::nlopt CGAL::CGAL CHOLMOD::CHOLMOD tomlplusplus::tomlplusplus CLI11::CLI11)
 target_compile_options(ets_core PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(ets_core PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK)
 

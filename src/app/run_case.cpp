@@ -68,7 +68,8 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   const auto minimizer = make_minimizer(spec.solver.method, kSolveMargin * spec.solver.tolerance,
                                         spec.solver.max_iterations);
   // FIRE finishes L-BFGS passes that run out of energy digits (see load_stepping.cpp).
-  const auto polish = spec.solver.method == Method::Lbfgs
+  const bool uses_lbfgs = spec.solver.method == Method::Lbfgs || spec.solver.method == Method::Auto;
+  const auto polish = uses_lbfgs
                           ? make_minimizer(Method::Fire, kSolveMargin * spec.solver.tolerance,
                                            spec.solver.max_iterations)
                           : nullptr;
@@ -98,6 +99,7 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   summary.increments_done = c.increments_done;
   summary.increments_rejected = c.increments_rejected;
   summary.polished_passes = c.polished_passes;
+  summary.fallback_passes = c.fallback_passes;
   summary.particles = initial.bed.size();
   summary.method = to_string(spec.solver.method);
   summary.tolerance = spec.solver.tolerance;

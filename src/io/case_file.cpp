@@ -8,6 +8,7 @@
 #include "ets/io/case_file.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <cstdint>
@@ -30,6 +31,8 @@ const char* to_string(Method m) {
   switch (m) {
     case Method::Fire: return "fire";
     case Method::Lbfgs: return "lbfgs";
+    case Method::Newton: return "newton";
+    case Method::Auto: return "auto";
   }
   return "?";
 }
@@ -450,8 +453,8 @@ LoadingSpec read_loading(const Reader& r, ContainerShape shape) {
 
 SolverSpec read_solver(const Reader& r) {
   SolverSpec s;
-  if (auto m = r.word("solver", "method", {"fire", "lbfgs"}))
-    s.method = *m == 0 ? Method::Fire : Method::Lbfgs;
+  if (auto m = r.word("solver", "method", {"fire", "lbfgs", "newton", "auto"}))
+    s.method = std::array{Method::Fire, Method::Lbfgs, Method::Newton, Method::Auto}[*m];
   s.tolerance = r.real("solver", "tolerance", Range{0.0, 0.1, true, false}, "", s.tolerance);
   if (auto m = r.word("solver", "stagger", {"converged", "lagged"}))
     s.stagger = *m == 0 ? Stagger::Converged : Stagger::Lagged;

@@ -67,7 +67,7 @@ JsonWriter& JsonWriter::begin_array() {
   return *this;
 }
 
-void JsonWriter::close(bool object, char bracket) {
+void JsonWriter::close([[maybe_unused]] bool object, char bracket) {
   assert(!stack_.empty() && stack_.back().object == object && !after_key_);
   const bool empty = stack_.back().count == 0;
   stack_.pop_back();

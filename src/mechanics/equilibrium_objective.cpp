@@ -4,6 +4,8 @@
 #include <chrono>
 #include <limits>
 
+#include "ets/mechanics/stiffness.h"
+
 namespace ets {
 
 EquilibriumObjective::EquilibriumObjective(const PotentialData& data,
@@ -49,6 +51,15 @@ Evaluation EquilibriumObjective::evaluate(const Eigen::VectorXd& u, Eigen::Vecto
   ++evaluations_;
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return e;
+}
+
+bool EquilibriumObjective::hessian(const Eigen::VectorXd& u, Eigen::SparseMatrix<double>& H) {
+  const auto start = std::chrono::steady_clock::now();
+  const StiffnessResult k = stiffness_matrix(data_, to_positions(u));
+  ++hessians_;
+  if (k.valid) H = k.K * (length_ / force_scale_);
+  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return k.valid;
 }
 
 }  // namespace ets

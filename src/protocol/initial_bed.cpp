@@ -38,7 +38,10 @@ InitialBed make_initial_bed(const CaseSpec& spec) {
     o.diameter_max = spec.particles.diameter_max;
     o.seed = spec.particles.seed;
     o.height = spec.particles.fill_height;
-    const auto settle = make_minimizer(spec.solver.method, kSettleTolerance, spec.solver.max_iterations);
+    // Settling starts without contacts, where Newton's quadratic model is empty (Π is linear
+    // in a falling particle's height): Newton and auto settle with L-BFGS.
+    const Method method = spec.solver.method == Method::Fire ? Method::Fire : Method::Lbfgs;
+    const auto settle = make_minimizer(method, kSettleTolerance, spec.solver.max_iterations);
     out.container = initial_container(spec.container, spec.container.size.z());
     out.fill = fill_bed(o, spec.material, *settle, out.container, out.bed);
     if (spec.container.z_top > 0.0) out.container.hi.z() = spec.container.z_top;

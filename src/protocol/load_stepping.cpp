@@ -304,6 +304,7 @@ class IncrementSolver {
       summary_.seconds_geometry += objective.seconds();
       summary_.seconds_minimisation += std::max(0.0, wall - objective.seconds());
       counts.iterations += s.iterations;
+      summary_.fallback_passes += s.fallbacks > 0;
       counts.evaluations += objective.evaluations();
       if (std::isfinite(s.residual_ratio)) bed.x = objective.to_positions(u);
       const bool stuck = s.termination == Termination::Stalled || s.termination == Termination::Failed;

@@ -1,7 +1,11 @@
 #include "ets/solve/make_minimizer.h"
 
+#include <algorithm>
+
+#include "ets/solve/fallback.h"
 #include "ets/solve/fire.h"
 #include "ets/solve/lbfgs.h"
+#include "ets/solve/newton.h"
 
 namespace ets {
 
@@ -18,6 +22,19 @@ std::unique_ptr<Minimizer> make_minimizer(Method method, double tolerance, int m
       o.tolerance = tolerance;
       o.max_evaluations = max_iterations;
       return std::make_unique<LbfgsMinimizer>(o);
+    }
+    case Method::Newton: {
+      NewtonOptions o;
+      o.tolerance = tolerance;
+      o.max_iterations = std::min(max_iterations, kMaxNewtonSteps);
+      return std::make_unique<NewtonMinimizer>(o);
+    }
+    case Method::Auto: {
+      std::vector<std::unique_ptr<Minimizer>> stages;
+      stages.push_back(make_minimizer(Method::Newton, tolerance, max_iterations));
+      stages.push_back(make_minimizer(Method::Lbfgs, tolerance, max_iterations));
+      return std::make_unique<FallbackMinimizer>(std::move(stages),
+                                                 std::vector<std::string>{"newton", "lbfgs"});
     }
   }
   return nullptr;

@@ -199,9 +199,9 @@ TEST_CASE("case file: every error names the key and the value", "[io][case]") {
                         Contains("outputs") && Contains("container, particles"));
   }
   SECTION("bad enum word") {
-    REQUIRE_THROWS_WITH(parse(edit(kCylinder, "\"lbfgs\"", "\"newton\"")),
-                        Contains("solver.method") && Contains("\"newton\"") &&
-                            Contains("\"fire\", \"lbfgs\""));
+    REQUIRE_THROWS_WITH(parse(edit(kCylinder, "\"lbfgs\"", "\"bfgs\"")),
+                        Contains("solver.method") && Contains("\"bfgs\"") &&
+                            Contains("\"fire\", \"lbfgs\", \"newton\", \"auto\""));
     REQUIRE_THROWS_WITH(parse(edit(kCylinder, "\"converged\"", "\"lag\"")),
                         Contains("solver.stagger") && Contains("\"lag\"") &&
                             Contains("\"converged\", \"lagged\""));

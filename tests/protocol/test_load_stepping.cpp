@@ -9,6 +9,7 @@
 #include "ets/protocol/state_update.h"
 #include "ets/solve/fire.h"
 #include "ets/solve/lbfgs.h"
+#include "ets/solve/newton.h"
 #include "support/approx.h"
 #include "support/beds.h"
 
@@ -80,7 +81,7 @@ TEST_CASE("a small die run converges and the punch forces balance", "[protocol][
   CHECK(last.lower_punch_pressure == Approx(last.upper_punch_pressure).epsilon(1e-4));
 }
 
-TEST_CASE("FIRE and L-BFGS reach the same final state", "[protocol][load_stepping]") {
+TEST_CASE("FIRE, L-BFGS and Newton reach the same final state", "[protocol][load_stepping]") {
   auto run = [](const Minimizer& m) {
     Container box;
     Bed bed = test::jittered_lattice(2, 1e-3, 0.02, 0.98, 1.02, 7, box);
@@ -102,6 +103,14 @@ TEST_CASE("FIRE and L-BFGS reach the same final state", "[protocol][load_steppin
   // Both stop at residual 1e-6 and stagger 1e-6: the same equilibrium to ~1e-5 at worst.
   CHECK(test::rel_diff(fire.upper_punch_pressure, lbfgs.upper_punch_pressure) <= 1e-4);
   CHECK(test::rel_diff(fire.die_wall_pressure, lbfgs.die_wall_pressure) <= 1e-4);
+  NewtonOptions tight;
+  tight.tolerance = 1e-10;  // Newton has no energy-precision floor: it goes far below 1e-6
+  const CurveRow newton = run(NewtonMinimizer(tight));
+  CHECK(test::rel_diff(newton.upper_punch_pressure, lbfgs.upper_punch_pressure) <= 1e-4);
+  CHECK(test::rel_diff(newton.die_wall_pressure, lbfgs.die_wall_pressure) <= 1e-4);
+  CHECK(newton.solve_residual_ratio <= 1e-10);
+  // Quadratic convergence: a few Newton steps per pass where L-BFGS needs tens of evaluations.
+  CHECK(newton.evaluations < lbfgs.evaluations);
 }
 
 TEST_CASE("a target below the initial solid fraction is an input error", "[protocol][load_stepping]") {

@@ -9,7 +9,7 @@
 
 namespace ets {
 
-enum class Method { Fire, Lbfgs };
+enum class Method { Fire, Lbfgs, Newton, Auto };
 enum class Stagger { Converged, Lagged };
 const char* to_string(Method m);
 const char* to_string(Stagger s);

@@ -18,6 +18,7 @@ struct RunSummary {
   int increments_done = 0;
   int increments_rejected = 0;   ///< cut back or failed
   int polished_passes = 0;       ///< L-BFGS passes that FIRE finished
+  int fallback_passes = 0;       ///< passes where `auto` fell back from Newton to L-BFGS
   int particles = 0;
   std::string method;            ///< "fire" | "lbfgs"
   double tolerance = 0.0;        ///< residual ratio

@@ -19,18 +19,21 @@ class EquilibriumObjective : public Objective {
 
   Eigen::Index size() const override { return 3 * static_cast<Eigen::Index>(n_); }
   Evaluation evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& gradient) override;
+  /// The scaled Hessian (L/F)·∂²Π/∂x² (stiffness.h).
+  bool hessian(const Eigen::VectorXd& u, Eigen::SparseMatrix<double>& H) override;
 
   Eigen::VectorXd to_scaled(const std::vector<Vec3>& x) const;
   std::vector<Vec3> to_positions(const Eigen::VectorXd& u) const;
 
   int evaluations() const { return evaluations_; }
-  double seconds() const { return seconds_; }  ///< wall time spent in evaluate()
+  int hessians() const { return hessians_; }
+  double seconds() const { return seconds_; }  ///< wall time spent in evaluate() and hessian()
 
  private:
   PotentialData data_;
   int n_;
   double length_, force_scale_;
-  int evaluations_ = 0;
+  int evaluations_ = 0, hessians_ = 0;
   double seconds_ = 0.0;
   std::vector<Vec3> x_;
 };

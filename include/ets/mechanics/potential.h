@@ -49,8 +49,9 @@ struct PotentialData {
   double force_floor = 0.0;
 };
 
-/// The force floor of a bed: kForceFloor·H̄·R̄0², the force on a contact of area 1e-9 R̄0².
-inline constexpr double kForceFloor = 1e-9;
+/// The force floor of a bed: kForceFloor·H̄·R̄0², the force on a contact of area 1e-6 R̄0²
+/// (numerics.md: a tolerance times the floor must stay above the roundoff of grazing contacts).
+inline constexpr double kForceFloor = 1e-6;
 
 /// Π, forces and residual at x. Faces are assembled face by face (§6): each face of C_j shared
 /// with k adds −P̄_j S n + P̄_j S (c − x_j)/d to f_j and −P̄_j S (c − x_k)/d to f_k; a wall face

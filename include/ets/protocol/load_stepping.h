@@ -45,6 +45,7 @@ struct CompactionSummary {
   int increments_done = 0;
   int increments_rejected = 0; ///< failed attempts that were cut back
   int polished_passes = 0;     ///< passes the polishing minimiser finished
+  int fallback_passes = 0;     ///< passes where `auto` fell back from Newton to L-BFGS
   double seconds_tessellation = 0.0;
   double seconds_geometry = 0.0;      ///< in potential evaluations
   double seconds_minimisation = 0.0;  ///< in the minimisers, outside the evaluations

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
 namespace ets {
 
@@ -21,6 +22,11 @@ class Objective {
   virtual ~Objective() = default;
   virtual Eigen::Index size() const = 0;
   virtual Evaluation evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) = 0;
+  /// The Hessian at x (symmetric, same variables as evaluate). Returns false when the
+  /// objective has none or it cannot be formed at x; second-order methods then fail.
+  virtual bool hessian(const Eigen::VectorXd& /*x*/, Eigen::SparseMatrix<double>& /*H*/) {
+    return false;
+  }
 };
 
 enum class Termination {
@@ -39,6 +45,7 @@ struct MinimizerSummary {
   int evaluations = 0;
   double residual_ratio = 0.0;  ///< at the returned x
   double energy = 0.0;          ///< at the returned x
+  int fallbacks = 0;            ///< later minimisers a chain had to run (fallback.h)
   bool converged() const { return termination == Termination::Converged; }
 };
 

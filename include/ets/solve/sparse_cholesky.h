@@ -1,0 +1,38 @@
+#pragma once
+// Adapter to CHOLMOD (supernodal Cholesky through Eigen's CholmodSupport); the only file that
+// sees cholmod.h. Factorises A + τI for a symmetric A, with the smallest shift τ of a growing
+// sequence that makes the factorisation succeed, and keeps the symbolic analysis while the
+// sparsity pattern of A does not change.
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+namespace ets {
+
+class SparseCholesky {
+ public:
+  SparseCholesky();
+  ~SparseCholesky();
+  SparseCholesky(const SparseCholesky&) = delete;
+  SparseCholesky& operator=(const SparseCholesky&) = delete;
+
+  /// Factorises A + τI, τ = 0 first, then τ = `first_shift`·10^k (k = 0, 1, ..., up to
+  /// kMaxShifts tries). `first_shift` > 0 (the caller's scale of A). Returns false when even
+  /// the largest shift fails; `shift` holds the τ used.
+  bool factorize(const Eigen::SparseMatrix<double>& A, double first_shift, double& shift);
+  /// Solves (A + τI) y = b with the last successful factorisation.
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
+
+  int symbolic_analyses() const { return analyses_; }  ///< patterns analysed so far
+  static constexpr int kMaxShifts = 16;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<int> outer_, inner_;  // the pattern of the last analysis
+  int analyses_ = 0;
+};
+
+}  // namespace ets

@@ -1,0 +1,34 @@
+#include "ets/solve/fallback.h"
+
+#include <cassert>
+#include <cmath>
+
+namespace ets {
+
+FallbackMinimizer::FallbackMinimizer(std::vector<std::unique_ptr<Minimizer>> stages,
+                                     std::vector<std::string> names)
+    : stages_(std::move(stages)), names_(std::move(names)) {
+  assert(!stages_.empty() && stages_.size() == names_.size());
+}
+
+MinimizerSummary FallbackMinimizer::minimize(Objective& objective, Eigen::VectorXd& x) const {
+  MinimizerSummary total;
+  std::string message;
+  for (std::size_t k = 0; k < stages_.size(); ++k) {
+    const Eigen::VectorXd start = x;
+    const MinimizerSummary s = stages_[k]->minimize(objective, x);
+    if (!x.allFinite()) x = start;
+    message += (k ? "; " : "") + names_[k] + ": " + to_string(s.termination) + " (" + s.message + ")";
+    const int iterations = total.iterations + s.iterations, evaluations = total.evaluations + s.evaluations;
+    const int fallbacks = static_cast<int>(k);
+    total = s;
+    total.iterations = iterations;
+    total.evaluations = evaluations;
+    total.fallbacks = fallbacks;
+    if (s.converged()) break;
+  }
+  total.message = message;
+  return total;
+}
+
+}  // namespace ets

@@ -1,0 +1,131 @@
+#include "ets/solve/newton.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ets/solve/sparse_cholesky.h"
+#include "option_check.h"
+
+namespace ets {
+namespace {
+
+using detail::str;
+
+// Backtracking halvings before a step counts as failed: 2^-30 of a step is below roundoff.
+constexpr int kMaxHalvings = 30;
+// First shift relative to the mean diagonal of H.
+constexpr double kShiftStart = 1e-8;
+// Energy changes within this fraction of |E| are roundoff: near the solution a Newton step
+// lowers Π by ~|g|²/k, far below the digits of Π. There a step is accepted when it lowers the
+// residual ratio instead.
+constexpr double kEnergyRoundoff = 1e-12;
+
+bool finite(const Evaluation& e, const Eigen::VectorXd& g) {
+  return std::isfinite(e.energy) && std::isfinite(e.residual_ratio) && g.allFinite();
+}
+
+// H with a unit diagonal on variables that have no entry at all.
+Eigen::SparseMatrix<double> with_isolated_diagonal(const Eigen::SparseMatrix<double>& H) {
+  Eigen::VectorXd row_norm = Eigen::VectorXd::Zero(H.rows());
+  for (int k = 0; k < H.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(H, k); it; ++it)
+      row_norm[it.row()] += std::abs(it.value());
+  std::vector<Eigen::Triplet<double>> unit;
+  for (Eigen::Index i = 0; i < H.rows(); ++i)
+    if (row_norm[i] == 0.0) unit.emplace_back(i, i, 1.0);
+  if (unit.empty()) return H;
+  Eigen::SparseMatrix<double> D(H.rows(), H.cols());
+  D.setFromTriplets(unit.begin(), unit.end());
+  return H + D;
+}
+
+double mean_abs_diagonal(const Eigen::SparseMatrix<double>& H) {
+  const double s = H.diagonal().cwiseAbs().sum();
+  return H.rows() > 0 && s > 0.0 ? s / static_cast<double>(H.rows()) : 1.0;
+}
+
+}  // namespace
+
+void NewtonOptions::validate() const {
+  auto require = [](bool ok, const char* name, double v, const char* valid) {
+    detail::require_option(ok, "newton", name, v, valid);
+  };
+  require(tolerance > 0.0, "tolerance", tolerance, "must be > 0");
+  require(max_iterations >= 1, "max_iterations", max_iterations, "must be >= 1");
+  require(max_step > 0.0, "max_step", max_step, "must be > 0");
+  require(armijo > 0.0 && armijo < 0.5, "armijo", armijo, "must be in (0, 0.5)");
+}
+
+NewtonMinimizer::NewtonMinimizer(const NewtonOptions& options) : options_(options) {
+  options_.validate();
+}
+
+MinimizerSummary NewtonMinimizer::minimize(Objective& objective, Eigen::VectorXd& x) const {
+  MinimizerSummary out;
+  Eigen::VectorXd g(x.size()), g_trial(x.size());
+  Evaluation e = objective.evaluate(x, g);
+  ++out.evaluations;
+  auto finish = [&](Termination t, std::string message) {
+    out.termination = t;
+    out.message = std::move(message);
+    out.energy = e.energy;
+    out.residual_ratio = e.residual_ratio;
+    return out;
+  };
+  if (!finite(e, g)) return finish(Termination::NonFinite, "non-finite energy or gradient at the start point");
+
+  SparseCholesky cholesky;
+  double largest_shift = 0.0;
+  auto counts = [&] {
+    return ", largest shift " + str(largest_shift) + ", " + str(cholesky.symbolic_analyses()) +
+           " symbolic analyses";
+  };
+  Eigen::SparseMatrix<double> H;
+  for (;;) {
+    if (e.residual_ratio <= options_.tolerance)
+      return finish(Termination::Converged, "residual ratio " + str(e.residual_ratio) + counts());
+    if (out.iterations >= options_.max_iterations)
+      return finish(Termination::MaxIterations, "iteration limit " + str(options_.max_iterations) +
+                                                    " reached, residual ratio " +
+                                                    str(e.residual_ratio) + counts());
+    if (!objective.hessian(x, H)) return finish(Termination::Failed, "no Hessian at the current point");
+    H = with_isolated_diagonal(H);
+    double shift = 0.0;
+    if (!cholesky.factorize(H, kShiftStart * mean_abs_diagonal(H), shift))
+      return finish(Termination::Failed, "the shifted Hessian did not factorise" + counts());
+    largest_shift = std::max(largest_shift, shift);
+    Eigen::VectorXd p = cholesky.solve(-g);
+    if (!p.allFinite()) return finish(Termination::Failed, "non-finite Newton step" + counts());
+    const double longest = p.cwiseAbs().maxCoeff();
+    if (longest > options_.max_step) p *= options_.max_step / longest;
+    const double slope = g.dot(p);
+    if (!(slope < 0.0)) p = -g, p *= std::min(1.0, options_.max_step / g.cwiseAbs().maxCoeff());
+    const double descent = g.dot(p);
+
+    double alpha = 1.0;
+    bool accepted = false;
+    for (int k = 0; k <= kMaxHalvings; ++k, alpha *= 0.5) {
+      const Eigen::VectorXd trial = x + alpha * p;
+      const Evaluation et = objective.evaluate(trial, g_trial);
+      ++out.evaluations;
+      if (!finite(et, g_trial)) continue;  // left the valid region: backtrack
+      const bool armijo = et.energy <= e.energy + options_.armijo * alpha * descent;
+      const bool roundoff = et.energy - e.energy <= kEnergyRoundoff * std::abs(e.energy) &&
+                            et.residual_ratio < e.residual_ratio;
+      if (armijo || roundoff) {
+        x = trial;
+        g.swap(g_trial);
+        e = et;
+        accepted = true;
+        break;
+      }
+    }
+    ++out.iterations;
+    if (!accepted)
+      return finish(Termination::Stalled, "line search failed after " + str(kMaxHalvings) +
+                                              " halvings, residual ratio " + str(e.residual_ratio) +
+                                              counts());
+  }
+}
+
+}  // namespace ets

@@ -1,0 +1,139 @@
+// Newton with CHOLMOD: quadratic convergence, the shift on indefinite Hessians, variables
+// without Hessian entries, symbolic reuse, and option checks.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "ets/error.h"
+#include "ets/solve/newton.h"
+#include "ets/solve/sparse_cholesky.h"
+#include "../support/test_objectives.h"
+
+namespace {
+
+using ets::NewtonMinimizer;
+using ets::NewtonOptions;
+using ets::Termination;
+
+Eigen::SparseMatrix<double> sparse(const Eigen::MatrixXd& d) { return d.sparseView(); }
+
+/// E = Σ_i ¼ (x_i² − 1)² + ½ c (x_{i+1} − x_i)²: minima at x = ±1 (all equal); the Hessian
+/// 3x_i² − 1 + c·(graph Laplacian) is indefinite near x = 0. Variable n−1 is "isolated" when
+/// `isolated`: it does not enter E at all (a rattler).
+class DoubleWell : public ets::test::ScaledObjective {
+ public:
+  DoubleWell(Eigen::Index n, double c, bool isolated) : n_(n), c_(c), isolated_(isolated) {}
+  Eigen::Index size() const override { return n_; }
+  bool hessian(const Eigen::VectorXd& x, Eigen::SparseMatrix<double>& H) override {
+    const Eigen::Index m = active();
+    Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n_, n_);
+    for (Eigen::Index i = 0; i < m; ++i) d(i, i) = 3.0 * x(i) * x(i) - 1.0;
+    for (Eigen::Index i = 0; i + 1 < m; ++i) {
+      d(i, i) += c_;
+      d(i + 1, i + 1) += c_;
+      d(i, i + 1) -= c_;
+      d(i + 1, i) -= c_;
+    }
+    H = sparse(d);
+    ++hessians;
+    return true;
+  }
+  int hessians = 0;
+
+ protected:
+  double energy_and_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) override {
+    g.setZero();
+    double e = 0.0;
+    const Eigen::Index m = active();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      e += 0.25 * std::pow(x(i) * x(i) - 1.0, 2);
+      g(i) += x(i) * (x(i) * x(i) - 1.0);
+    }
+    for (Eigen::Index i = 0; i + 1 < m; ++i) {
+      const double t = x(i + 1) - x(i);
+      e += 0.5 * c_ * t * t;
+      g(i) -= c_ * t;
+      g(i + 1) += c_ * t;
+    }
+    return e;
+  }
+
+ private:
+  Eigen::Index active() const { return isolated_ ? n_ - 1 : n_; }
+  Eigen::Index n_;
+  double c_;
+  bool isolated_;
+};
+
+std::string rejection(const NewtonOptions& o) {
+  try {
+    o.validate();
+  } catch (const ets::InputError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+}  // namespace
+
+TEST_CASE("CHOLMOD factorises a shifted indefinite matrix and reuses its analysis", "[newton]") {
+  Eigen::MatrixXd d = Eigen::MatrixXd::Identity(6, 6) * 2.0;
+  d(2, 2) = -3.0;  // smallest eigenvalue −3: needs τ > 3
+  d(0, 1) = d(1, 0) = 0.5;
+  ets::SparseCholesky c;
+  double shift = -1.0;
+  REQUIRE(c.factorize(sparse(d), 1e-3, shift));
+  CHECK(shift > 3.0);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(6, 1.0, 2.0);
+  const Eigen::VectorXd y = c.solve(b);
+  CHECK(((d + shift * Eigen::MatrixXd::Identity(6, 6)) * y - b).norm() <= 1e-12 * b.norm());
+  d(2, 2) = 4.0;  // same pattern, now positive definite: no shift, no new analysis
+  REQUIRE(c.factorize(sparse(d), 1e-3, shift));
+  CHECK(shift == 0.0);
+  CHECK(c.symbolic_analyses() == 1);
+}
+
+TEST_CASE("Newton converges quadratically from an indefinite start", "[newton]") {
+  DoubleWell f(12, 0.5, false);
+  Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(12, 0.05, 0.3);  // near the saddle x = 0
+  NewtonOptions o;
+  o.tolerance = 1e-12;
+  const auto s = NewtonMinimizer(o).minimize(f, x);
+  REQUIRE(s.termination == Termination::Converged);
+  CHECK(s.residual_ratio <= 1e-12);
+  CHECK((x.array().abs() - 1.0).abs().maxCoeff() <= 1e-10);  // all at +1 or all at −1
+  CHECK(std::abs(x.maxCoeff() - x.minCoeff()) <= 1e-10);
+  CHECK(s.message.find("largest shift 0,") == std::string::npos);  // the start needed a shift
+  CHECK(s.iterations <= 30);
+}
+
+TEST_CASE("a variable without Hessian entries never makes Newton singular", "[newton]") {
+  DoubleWell f(8, 1.0, true);
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(8, 1.3);
+  x(7) = 0.42;  // the isolated variable: no force, so it must not move
+  NewtonOptions o;
+  o.tolerance = 1e-12;
+  const auto s = NewtonMinimizer(o).minimize(f, x);
+  REQUIRE(s.termination == Termination::Converged);
+  CHECK(x(7) == 0.42);
+  CHECK(x.head(7).isApprox(Eigen::VectorXd::Ones(7), 1e-10));
+}
+
+TEST_CASE("Newton without a Hessian fails with a clear status", "[newton]") {
+  ets::test::Quadratic q(5, 10.0);  // provides no hessian()
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(5);
+  const auto s = NewtonMinimizer().minimize(q, x);
+  CHECK(s.termination == Termination::Failed);
+  CHECK(s.message.find("no Hessian") != std::string::npos);
+}
+
+TEST_CASE("Newton options are validated", "[newton]") {
+  NewtonOptions o;
+  CHECK(rejection(o) == "accepted");
+  o.max_step = 0.0;
+  CHECK(rejection(o).find("solver.newton.max_step") != std::string::npos);
+  o = NewtonOptions{};
+  o.armijo = 0.7;
+  CHECK(rejection(o).find("solver.newton.armijo") != std::string::npos);
+}
