@@ -15,8 +15,12 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
+# Exit 1 is a run that stopped short with its reason and its converged increments on disk
+# (README, Status); bad input (2) or a crash still fails the target.
 demo: build
-	$(BUILD)/ets run cases/mcc_die.toml
+	@$(BUILD)/ets run cases/mcc_die.toml; rc=$$?; \
+	if [ $$rc -eq 1 ]; then echo "demo: the run stopped short; see results/mcc_die/summary.json"; fi; \
+	[ $$rc -le 1 ]
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
