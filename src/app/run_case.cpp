@@ -57,7 +57,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostream& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   LoadSteppingOptions options;
+  options.control = spec.loading.control;
   options.target_solid_fraction = spec.loading.target_solid_fraction;
+  options.target_pressure = spec.loading.target_pressure;
   options.increments = spec.loading.increments;
   options.strain_ratio = spec.loading.strain_ratio;
   options.tolerance = spec.solver.tolerance;
@@ -91,7 +93,9 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
                                       options, observer, polish.get());
 
   summary.status = c.completed ? "converged" : "stopped";
-  summary.message = c.completed ? "reached the target solid fraction" : c.message;
+  const char* reached = spec.loading.control == Control::Force ? "reached the target pressure"
+                                                               : "reached the target solid fraction";
+  summary.message = c.completed ? reached : c.message;
   summary.container = container;
   summary.material = spec.material;
   summary.has_final = !output.rows().empty();

@@ -45,6 +45,8 @@ const char* to_string(Stagger s) {
   return "?";
 }
 
+const char* to_string(Control c) { return c == Control::Force ? "force" : "displacement"; }
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -62,7 +64,7 @@ const std::vector<Section>& schema() {
       {"particles",
        {"count", "diameter_min", "diameter_max", "seed", "fill_height", "file"}},
       {"material", {"hardness", "bulk_modulus", "alpha", "beta", "porosity", "densification"}},
-      {"loading", {"target_solid_fraction", "increments", "strain_ratio"}},
+      {"loading", {"control", "target_solid_fraction", "target_pressure", "increments", "strain_ratio"}},
       {"solver",
        {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations"}},
       {"output", {"dir", "vtk_every"}},
@@ -437,6 +439,21 @@ Material read_material(const Reader& r) {
 
 LoadingSpec read_loading(const Reader& r, ContainerShape shape) {
   LoadingSpec l;
+  if (auto c = r.word("loading", "control", {"displacement", "force"}))
+    l.control = *c == 0 ? Control::Displacement : Control::Force;
+  if (l.control == Control::Force) {
+    // The punch is a degree of freedom: the pressure sets the load, the solid fraction follows.
+    for (const char* key : {"target_solid_fraction", "strain_ratio"})
+      if (r.has("loading", key))
+        r.fail(std::string("loading.") + key, r.written("loading", key),
+               "only with loading.control = \"displacement\" (force control ramps target_pressure)");
+    l.target_pressure = r.required_real("loading", "target_pressure", Range{0.0, 1e12, true, false}, "Pa");
+    l.increments = r.int_value("loading", "increments", 1, 1000000, l.increments);
+    return l;
+  }
+  if (r.has("loading", "target_pressure"))
+    r.fail("loading.target_pressure", r.written("loading", "target_pressure"),
+           "only with loading.control = \"force\"");
   l.target_solid_fraction =
       r.required_real("loading", "target_solid_fraction", Range{0.0, 1.0, true, true}, "");
   l.increments = r.int_value("loading", "increments", 1, 1000000, l.increments);
@@ -619,9 +636,13 @@ std::string final_case_text(const CaseSpec& spec, const Container& c,
 
   const LoadingSpec& l = spec.loading;
   toml::table loading;
-  loading.insert("target_solid_fraction", l.target_solid_fraction);
+  loading.insert("control", to_string(l.control));
+  if (l.control == Control::Force)
+    loading.insert("target_pressure", l.target_pressure);
+  else
+    loading.insert("target_solid_fraction", l.target_solid_fraction);
   loading.insert("increments", static_cast<std::int64_t>(l.increments));
-  if (c.shape == ContainerShape::Box)
+  if (c.shape == ContainerShape::Box && l.control == Control::Displacement)
     loading.insert("strain_ratio", toml::array{l.strain_ratio.x(), l.strain_ratio.y(),
                                                l.strain_ratio.z()});
 

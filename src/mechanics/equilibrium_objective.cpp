@@ -1,28 +1,44 @@
 #include "ets/mechanics/equilibrium_objective.h"
 
+#include <algorithm>
 #include <cassert>
 #include <chrono>
+#include <cmath>
 #include <limits>
 
 #include "ets/mechanics/stiffness.h"
 
 namespace ets {
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The punch step of the Hessian's central differences, relative to L: error ~1e-10 as for
+// the particle blocks (stiffness.h).
+constexpr double kPunchStep = 1e-6;
+
+}  // namespace
 
 EquilibriumObjective::EquilibriumObjective(const PotentialData& data,
                                            const std::vector<Vec3>& x0, double length,
-                                           double fallback_force)
-    : data_(data), n_(static_cast<int>(data.R->size())), length_(length) {
-  assert(length > 0.0 && fallback_force > 0.0);
+                                           double fallback_force, double punch_force)
+    : data_(data), container_(*data.container), n_(static_cast<int>(data.R->size())),
+      length_(length), punch_force_(punch_force), z_start_(data.container->hi.z()) {
+  assert(length > 0.0 && fallback_force > 0.0 && punch_force >= 0.0);
+  data_.container = &container_;
   const auto start = std::chrono::steady_clock::now();
   const PotentialResult r = evaluate_potential(data_, x0);
   force_scale_ = r.valid && r.mean_force > 0.0 ? r.mean_force : fallback_force;
   ++evaluations_;
-  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  seconds_ += since(start);
 }
 
 Eigen::VectorXd EquilibriumObjective::to_scaled(const std::vector<Vec3>& x) const {
   Eigen::VectorXd u(size());
   for (int i = 0; i < n_; ++i) u.segment<3>(3 * i) = x[i] / length_;
+  if (punch_force_ > 0.0) u[3 * n_] = z_start_ / length_;
   return u;
 }
 
@@ -32,11 +48,22 @@ std::vector<Vec3> EquilibriumObjective::to_positions(const Eigen::VectorXd& u) c
   return x;
 }
 
-Evaluation EquilibriumObjective::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& gradient) {
-  const auto start = std::chrono::steady_clock::now();
+Container EquilibriumObjective::container_at(const Eigen::VectorXd& u) const {
+  Container c = container_;
+  if (punch_force_ > 0.0) c.hi.z() = u[3 * n_] * length_;
+  return c;
+}
+
+PotentialResult EquilibriumObjective::evaluate_at(const Eigen::VectorXd& u) {
   x_.resize(n_);
   for (int i = 0; i < n_; ++i) x_[i] = u.segment<3>(3 * i) * length_;
-  const PotentialResult r = evaluate_potential(data_, x_);
+  if (punch_force_ > 0.0) container_.hi.z() = u[3 * n_] * length_;
+  return evaluate_potential(data_, x_);
+}
+
+Evaluation EquilibriumObjective::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& gradient) {
+  const auto start = std::chrono::steady_clock::now();
+  const PotentialResult r = evaluate_at(u);
   gradient.resize(size());
   Evaluation e;
   if (!r.valid) {
@@ -47,19 +74,62 @@ Evaluation EquilibriumObjective::evaluate(const Eigen::VectorXd& u, Eigen::Vecto
     for (int i = 0; i < n_; ++i) gradient.segment<3>(3 * i) = -r.force[i] / force_scale_;
     e.energy = r.energy / (force_scale_ * length_);
     e.residual_ratio = r.residual_ratio;
+    if (punch_force_ > 0.0) {
+      // The constant −F·z_start keeps the added term as small as the punch's travel.
+      const double z = container_.hi.z();
+      const double imbalance = punch_force_ - r.wall_force[static_cast<int>(Wall::Top)];
+      gradient[3 * n_] = imbalance / force_scale_;
+      e.energy += punch_force_ * (z - z_start_) / (force_scale_ * length_);
+      const double reference = std::max(r.mean_force, data_.force_floor);
+      if (reference > 0.0) e.residual_ratio = std::max(e.residual_ratio, std::abs(imbalance) / reference);
+    }
   }
   ++evaluations_;
-  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  seconds_ += since(start);
   return e;
 }
 
 bool EquilibriumObjective::hessian(const Eigen::VectorXd& u, Eigen::SparseMatrix<double>& H) {
   const auto start = std::chrono::steady_clock::now();
+  if (punch_force_ > 0.0) container_.hi.z() = u[3 * n_] * length_;
   const StiffnessResult k = stiffness_matrix(data_, to_positions(u));
   ++hessians_;
-  if (k.valid) H = k.K * (length_ / force_scale_);
-  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return k.valid;
+  bool ok = k.valid;
+  if (ok && punch_force_ > 0.0) {
+    // Row and column of the punch: ∂g_x/∂Z = −∂f/∂Z and ∂g_Z/∂Z = −∂F_top/∂Z.
+    const int m = 3 * n_;
+    Eigen::VectorXd up = u, down = u;
+    up[m] += kPunchStep;
+    down[m] -= kPunchStep;
+    const PotentialResult a = evaluate_at(up), b = evaluate_at(down);
+    container_.hi.z() = u[m] * length_;
+    ok = a.valid && b.valid;
+    if (ok) {
+      const double dz = 2.0 * kPunchStep * length_;
+      std::vector<Eigen::Triplet<double>> t;
+      t.reserve(k.K.nonZeros() + 2 * m + 1);
+      for (int c = 0; c < k.K.outerSize(); ++c)
+        for (Eigen::SparseMatrix<double>::InnerIterator it(k.K, c); it; ++it)
+          t.emplace_back(it.row(), it.col(), it.value());
+      for (int i = 0; i < n_; ++i)
+        for (int d = 0; d < 3; ++d) {
+          const double v = -(a.force[i][d] - b.force[i][d]) / dz;
+          if (v != 0.0) {
+            t.emplace_back(3 * i + d, m, v);
+            t.emplace_back(m, 3 * i + d, v);
+          }
+        }
+      const int top = static_cast<int>(Wall::Top);
+      t.emplace_back(m, m, -(a.wall_force[top] - b.wall_force[top]) / dz);
+      Eigen::SparseMatrix<double> K(m + 1, m + 1);
+      K.setFromTriplets(t.begin(), t.end());
+      H = K * (length_ / force_scale_);
+    }
+  } else if (ok) {
+    H = k.K * (length_ / force_scale_);
+  }
+  seconds_ += since(start);
+  return ok;
 }
 
 }  // namespace ets

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include "ets/error.h"
@@ -206,8 +207,9 @@ class IncrementSolver {
   /// `loaded`: the bed carried load at the last converged increment. The volume feedback
   /// (potential.h) is used only then: in a loose bed at first contact it stiffens particles
   /// that are about to lose their contacts, and L-BFGS stalls on it.
-  Attempt solve(Bed& bed, const Container& container, ParticleState& state,
-                const std::vector<double>& Vpl_committed, bool loaded) {
+  /// `punch_force` > 0: force control, the top of `container` is solved for (and returned).
+  Attempt solve(Bed& bed, Container& container, ParticleState& state,
+                const std::vector<double>& Vpl_committed, bool loaded, double punch_force) {
     Attempt a;
     // The state of the predicted positions: R and P̄ of the new cells, before any pass.
     const StateUpdateSummary first = update(bed, container, Vpl_committed, state);
@@ -222,11 +224,11 @@ class IncrementSolver {
       const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
                                loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
                                kForceFloor * fallback_force()};
-      MinimizerSummary s = minimise(minimizer_, data, bed, a.row);
+      MinimizerSummary s = minimise(minimizer_, data, bed, container, punch_force, a.row);
       // L-BFGS compares energies, which run out of digits near a residual of 1e-7..1e-6 on
       // large dense beds; FIRE uses forces only and finishes such a pass from where it stopped.
       if (!s.converged() && polish_ && std::isfinite(s.residual_ratio)) {
-        s = minimise(*polish_, data, bed, a.row);
+        s = minimise(*polish_, data, bed, container, punch_force, a.row);
         ++summary_.polished_passes;
       }
       a.row.passes = pass;
@@ -293,10 +295,10 @@ class IncrementSolver {
   // pass may carry forces far from the scale of its start (NLopt's fixed gradient test then
   // ends the run early), and a fresh L-BFGS memory can get past a failed line search.
   MinimizerSummary minimise(const Minimizer& minimizer, const PotentialData& data, Bed& bed,
-                            CurveRow& counts) {
+                            Container& container, double punch_force, CurveRow& counts) {
     MinimizerSummary s;
     for (int restart = 0; restart <= kMaxRestarts; ++restart) {
-      EquilibriumObjective objective(data, bed.x, totals_.mean_R0, fallback_force());
+      EquilibriumObjective objective(data, bed.x, totals_.mean_R0, fallback_force(), punch_force);
       Eigen::VectorXd u = objective.to_scaled(bed.x);
       const auto t0 = Clock::now();
       s = minimizer.minimize(objective, u);
@@ -306,7 +308,10 @@ class IncrementSolver {
       counts.iterations += s.iterations;
       summary_.fallback_passes += s.fallbacks > 0;
       counts.evaluations += objective.evaluations();
-      if (std::isfinite(s.residual_ratio)) bed.x = objective.to_positions(u);
+      if (std::isfinite(s.residual_ratio)) {
+        bed.x = objective.to_positions(u);
+        container = objective.container_at(u);
+      }
       const bool stuck = s.termination == Termination::Stalled || s.termination == Termination::Failed;
       if (s.converged() || !stuck) break;
     }
@@ -335,8 +340,12 @@ void LoadSteppingOptions::validate() const {
   auto bad = [](const char* file, const char* key, double v, const char* valid) {
     throw InputError(file, key, fmt(v), valid);
   };
-  if (!(target_solid_fraction > 0.0 && target_solid_fraction < 1.0))
+  if (control == Control::Force) {
+    if (!(target_pressure > 0.0 && std::isfinite(target_pressure)))
+      bad("loading", "loading.target_pressure", target_pressure, "must be > 0 (Pa)");
+  } else if (!(target_solid_fraction > 0.0 && target_solid_fraction < 1.0)) {
     bad("loading", "loading.target_solid_fraction", target_solid_fraction, "must be in (0, 1)");
+  }
   if (increments < 1) bad("loading", "loading.increments", increments, "must be >= 1");
   if (!(strain_ratio.minCoeff() >= 0.0 && strain_ratio.maxCoeff() > 0.0))
     bad("loading", "loading.strain_ratio", strain_ratio.maxCoeff(),
@@ -362,12 +371,15 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
     totals.Vtrue += material.true_solid_volume(V0);
     totals.mean_R0 += R0 / bed.size();
   }
+  const bool force = options.control == Control::Force;
+  const double final_force = options.target_pressure * container.punch_area();
   const double D0 = totals.Vtrue / container.volume();
-  if (!(options.target_solid_fraction > D0))
+  if (!force && !(options.target_solid_fraction > D0))
     throw InputError("loading", "loading.target_solid_fraction", fmt(options.target_solid_fraction),
                      "must exceed the initial solid fraction " + fmt(D0) + " of the bed");
 
-  const Schedule schedule(container, totals.Vtrue, options);
+  const std::optional<Schedule> schedule =
+      force ? std::nullopt : std::optional<Schedule>(std::in_place, container, totals.Vtrue, options);
   std::vector<double> Vpl_committed(bed.size());
   for (int i = 0; i < bed.size(); ++i) Vpl_committed[i] = initial_volume(bed.R0[i]);
 
@@ -400,13 +412,15 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
     const Container start_container = container;
     while (lambda < lambda_k) {
       const double lambda_try = std::min(lambda + step, lambda_k);
-      const Container next = schedule.at(lambda_try);
+      // Force control: the punch starts where the last increment left it and is solved for.
+      Container next = force ? container : schedule->at(lambda_try);
+      const double punch_force = force ? lambda_try * final_force : 0.0;
       const Bed saved_bed = bed;
       const ParticleState saved_state = state;
       // A loaded bed deforms nearly affinely; a loose one does not (only what the walls touch
       // moves), and an affine guess would overlap every resting contact.
-      if (loaded) predict(bed.x, container, next);
-      a = solver.solve(bed, next, state, Vpl_committed, loaded);
+      if (loaded && !force) predict(bed.x, container, next);
+      a = solver.solve(bed, next, state, Vpl_committed, loaded, punch_force);
       totals_row.passes += a.row.passes;
       totals_row.iterations += a.row.iterations;
       totals_row.evaluations += a.row.evaluations;

@@ -327,3 +327,23 @@ TEST_CASE("case file: final_case_text rebuilds the final state", "[io][case]") {
     CHECK(f.output.dir == "results/demo");
   }
 }
+
+TEST_CASE("case file: force control needs a target pressure and no target solid fraction",
+          "[io][case]") {
+  const std::string force = edit(kCylinder, "target_solid_fraction = 0.9",
+                                 "control = \"force\"\ntarget_pressure = 40e6");
+  const CaseSpec c = parse(force);
+  CHECK(c.loading.control == Control::Force);
+  CHECK(c.loading.target_pressure == 40e6);
+  CHECK(parse(c.text).loading.target_pressure == 40e6);  // the effective text keeps it
+  REQUIRE_THROWS_WITH(parse(edit(force, "target_pressure = 40e6", "")),
+                      Contains("loading.target_pressure") && Contains("required"));
+  REQUIRE_THROWS_WITH(parse(edit(force, "target_pressure = 40e6", "target_pressure = -1")),
+                      Contains("loading.target_pressure") && Contains("-1"));
+  REQUIRE_THROWS_WITH(parse(edit(force, "increments", "target_solid_fraction = 0.9\nincrements")),
+                      Contains("loading.target_solid_fraction") && Contains("force"));
+  REQUIRE_THROWS_WITH(parse(edit(kCylinder, "increments", "target_pressure = 1e6\nincrements")),
+                      Contains("loading.target_pressure") && Contains("only with"));
+  REQUIRE_THROWS_WITH(parse(edit(kCylinder, "increments", "control = \"servo\"\nincrements")),
+                      Contains("loading.control") && Contains("\"servo\""));
+}

@@ -113,6 +113,40 @@ TEST_CASE("FIRE, L-BFGS and Newton reach the same final state", "[protocol][load
   CHECK(newton.evaluations < lbfgs.evaluations);
 }
 
+TEST_CASE("force control reaches the state displacement control reaches at that pressure",
+          "[protocol][load_stepping]") {
+  // Without densification the model has no history (Vpl = V0), so the equilibrium at a given
+  // punch position does not depend on the path: a force-controlled run to the pressure that
+  // displacement control measured must end at the same solid fraction.
+  Material mat = demo_material();
+  mat.porosity = 0.0;
+  mat.densification = false;
+  auto run = [&](const LoadSteppingOptions& o, Bed& bed, Container& die) {
+    bed = small_die_bed(die);
+    ParticleState state;
+    Rows rows;
+    const LbfgsMinimizer lbfgs(LbfgsOptions{});
+    const CompactionSummary s = compact(bed, die, state, mat, lbfgs, o, rows);
+    REQUIRE(s.completed);
+    return rows.rows.back();
+  };
+  LoadSteppingOptions displacement;
+  displacement.target_solid_fraction = 0.72;
+  displacement.increments = 8;
+  Bed bed_d, bed_f;
+  Container die_d, die_f;
+  const CurveRow d = run(displacement, bed_d, die_d);
+  REQUIRE(d.upper_punch_pressure > 0.0);
+  LoadSteppingOptions force = displacement;
+  force.control = Control::Force;
+  force.target_pressure = d.upper_punch_pressure;
+  const CurveRow f = run(force, bed_f, die_f);
+  CHECK(f.upper_punch_pressure == Approx(d.upper_punch_pressure).epsilon(1e-5));
+  // Both at residual 1e-6: the punch position agrees to ~1e-6 of the bed's compliance.
+  CHECK(f.solid_fraction == Approx(d.solid_fraction).epsilon(1e-4));
+  CHECK(f.residual_ratio <= force.tolerance);
+}
+
 TEST_CASE("a target below the initial solid fraction is an input error", "[protocol][load_stepping]") {
   Container die;
   Bed bed = small_die_bed(die);

@@ -11,8 +11,10 @@ namespace ets {
 
 enum class Method { Fire, Lbfgs, Newton, Auto };
 enum class Stagger { Converged, Lagged };
+enum class Control { Displacement, Force };
 const char* to_string(Method m);
 const char* to_string(Stagger s);
+const char* to_string(Control c);
 
 struct ContainerSpec {
   ContainerShape shape = ContainerShape::Cylinder;
@@ -33,7 +35,9 @@ struct ParticlesSpec {
 };
 
 struct LoadingSpec {
-  double target_solid_fraction = 0.0;  ///< final D, in (initial D, 1)
+  Control control = Control::Displacement;
+  double target_solid_fraction = 0.0;  ///< displacement control: final D, in (initial D, 1)
+  double target_pressure = 0.0;        ///< force control: final upper punch pressure, Pa, > 0
   int increments = 50;                 ///< >= 1
   Vec3 strain_ratio = Vec3(0, 0, 1);   ///< box only: relative shrink rates of x, y, z
 };

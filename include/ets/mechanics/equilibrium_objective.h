@@ -3,6 +3,10 @@
 // with F the mean contact force F̄ at the start point, so that positions and forces are O(1)
 // whatever the units of the case and however loaded the bed is (first contacts carry ~1e-8 of
 // the forces of a dense compact; a poured bed carries only its weight).
+//
+// Force control (ets-model.md §6): the upper punch z = Ztop is one more variable, and
+// F_target·Ztop is added to Π, so that ∂/∂Ztop = F_target − F_top vanishes where the punch
+// force balances the target. No servo: punch and particles are minimised together.
 #include <Eigen/Core>
 
 #include "ets/mechanics/potential.h"
@@ -14,25 +18,36 @@ class EquilibriumObjective : public Objective {
  public:
   /// `length` L (m) > 0 sets the length scale. The force scale F is F̄ at `x0`, or
   /// `fallback_force` (N, > 0) when x0 carries no force; this costs one evaluation.
+  /// `punch_force` (N): 0 for displacement control, else the target F_target > 0 of a
+  /// force-controlled upper punch, which starts at data.container->hi.z.
   EquilibriumObjective(const PotentialData& data, const std::vector<Vec3>& x0, double length,
-                       double fallback_force);
+                       double fallback_force, double punch_force = 0.0);
 
-  Eigen::Index size() const override { return 3 * static_cast<Eigen::Index>(n_); }
+  /// 3n, plus 1 (the punch, last) under force control.
+  Eigen::Index size() const override { return 3 * static_cast<Eigen::Index>(n_) + (punch_force_ > 0.0); }
+  /// The residual ratio also counts |F_target − F_top| as a force.
   Evaluation evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& gradient) override;
-  /// The scaled Hessian (L/F)·∂²Π/∂x² (stiffness.h).
+  /// The scaled Hessian (L/F)·∂²(Π + F_target·Ztop)/∂(x, Ztop)² (stiffness.h; the punch row
+  /// and column by central differences of the forces in Ztop).
   bool hessian(const Eigen::VectorXd& u, Eigen::SparseMatrix<double>& H) override;
 
+  /// x (and the starting punch) as scaled variables.
   Eigen::VectorXd to_scaled(const std::vector<Vec3>& x) const;
   std::vector<Vec3> to_positions(const Eigen::VectorXd& u) const;
+  /// The container with the punch of u (force control) or as given.
+  Container container_at(const Eigen::VectorXd& u) const;
 
   int evaluations() const { return evaluations_; }
   int hessians() const { return hessians_; }
   double seconds() const { return seconds_; }  ///< wall time spent in evaluate() and hessian()
 
  private:
+  PotentialResult evaluate_at(const Eigen::VectorXd& u);
+
   PotentialData data_;
+  Container container_;  // data_.container points here; its top moves with u under force control
   int n_;
-  double length_, force_scale_;
+  double length_, force_scale_, punch_force_, z_start_;
   int evaluations_ = 0, hessians_ = 0;
   double seconds_ = 0.0;
   std::vector<Vec3> x_;

@@ -1,7 +1,8 @@
 #pragma once
-// Displacement-controlled load stepping (ets-model.md §7): move the walls, minimise Π with the
-// state frozen, update the state, repeat until the stagger converges; cut the increment back
-// and retry when a solve fails.
+// Load stepping (ets-model.md §7): move the walls (displacement control) or raise the punch
+// force (force control: the punch is a variable of the minimisation), minimise Π with the state
+// frozen, update the state, repeat until the stagger converges; cut the increment back and retry
+// when a solve fails.
 #include <string>
 
 #include "ets/geometry/container.h"
@@ -14,8 +15,10 @@
 namespace ets {
 
 struct LoadSteppingOptions {
-  double target_solid_fraction = 0.9;  ///< final D = Σ Vtrue / V_container, in (D_initial, 1)
-  int increments = 50;                 ///< equal steps of the wall displacement, >= 1
+  Control control = Control::Displacement;
+  double target_solid_fraction = 0.9;  ///< displacement: final D = Σ Vtrue / V, in (D_initial, 1)
+  double target_pressure = 0.0;        ///< force: final upper punch pressure, Pa, > 0
+  int increments = 50;                 ///< equal steps of the wall displacement or punch force, >= 1
   Vec3 strain_ratio = Vec3(0, 0, 1);   ///< box: relative shrink rates of x, y, z (>= 0)
   double tolerance = 1e-6;             ///< residual ratio of an accepted increment
   Stagger stagger = Stagger::Converged;
