@@ -21,12 +21,16 @@ class Observer : public IncrementObserver {
   void on_increment(const CurveRow& r, const Bed& bed, const ParticleState& state,
                     const Container& container) override {
     output_.on_increment(r, bed, state, container);
-    char line[200];
+    char counter[32], line[200];
+    if (increments_ > 0)  // adaptive runs (0) do not know their count in advance
+      std::snprintf(counter, sizeof counter, "%4d/%d", r.increment, increments_);
+    else
+      std::snprintf(counter, sizeof counter, "%4d", r.increment);
     std::snprintf(line, sizeof line,
-                  "ets: [%4d/%d] D = %.4f  P_upper = %9.4g MPa  residual %.1e  passes %d  "
+                  "ets: [%s] D = %.4f  P_upper = %9.4g MPa  residual %.1e  passes %d  "
                   "evaluations %d  %.2f s\n",
-                  r.increment, increments_, r.solid_fraction, r.upper_punch_pressure * 1e-6,
-                  r.residual_ratio, r.passes, r.evaluations, r.seconds);
+                  counter, r.solid_fraction, r.upper_punch_pressure * 1e-6, r.residual_ratio,
+                  r.passes, r.evaluations, r.seconds);
     progress_ << line << std::flush;
   }
 
@@ -60,6 +64,9 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   options.control = spec.loading.control;
   options.target_solid_fraction = spec.loading.target_solid_fraction;
   options.target_pressure = spec.loading.target_pressure;
+  options.adaptive = spec.loading.adaptive;
+  options.min_step = spec.loading.min_step;
+  options.max_step = spec.loading.max_step;
   options.increments = spec.loading.increments;
   options.strain_ratio = spec.loading.strain_ratio;
   options.tolerance = spec.solver.tolerance;
@@ -86,7 +93,8 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   }
 
   RunOutput output(out_dir, spec);
-  Observer observer(output, progress, spec.loading.increments, options.max_cutbacks);
+  Observer observer(output, progress, options.adaptive ? 0 : spec.loading.increments,
+                    options.max_cutbacks);
   ParticleState state;
   Container container = initial.container;
   const CompactionSummary c = compact(initial.bed, container, state, spec.material, *minimizer,

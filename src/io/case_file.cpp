@@ -64,7 +64,8 @@ const std::vector<Section>& schema() {
       {"particles",
        {"count", "diameter_min", "diameter_max", "seed", "fill_height", "file"}},
       {"material", {"hardness", "bulk_modulus", "alpha", "beta", "porosity", "densification"}},
-      {"loading", {"control", "target_solid_fraction", "target_pressure", "increments", "strain_ratio"}},
+      {"loading", {"control", "target_solid_fraction", "target_pressure", "increments", "strain_ratio",
+                   "adaptive", "min_step", "max_step"}},
       {"solver",
        {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations"}},
       {"output", {"dir", "vtk_every"}},
@@ -437,6 +438,24 @@ Material read_material(const Reader& r) {
   return m;
 }
 
+// loading.adaptive with its step bounds, in D (displacement) or Pa (force).
+void read_adaptive(const Reader& r, LoadingSpec& l) {
+  l.adaptive = r.boolean("loading", "adaptive").value_or(false);
+  const bool force = l.control == Control::Force;
+  const char* unit = force ? "Pa" : "";
+  if (!l.adaptive) {
+    for (const char* key : {"min_step", "max_step"})
+      if (r.has("loading", key))
+        r.fail(std::string("loading.") + key, r.written("loading", key), "only with loading.adaptive = true");
+    return;
+  }
+  const Range range = force ? Range{0.0, 1e12, true, false} : Range{0.0, 1.0, true, true};
+  l.min_step = r.required_real("loading", "min_step", range, unit);
+  l.max_step = r.required_real("loading", "max_step", range, unit);
+  if (l.max_step < l.min_step)
+    r.fail("loading.max_step", r.written("loading", "max_step"), ">= loading.min_step");
+}
+
 LoadingSpec read_loading(const Reader& r, ContainerShape shape) {
   LoadingSpec l;
   if (auto c = r.word("loading", "control", {"displacement", "force"}))
@@ -449,6 +468,7 @@ LoadingSpec read_loading(const Reader& r, ContainerShape shape) {
                "only with loading.control = \"displacement\" (force control ramps target_pressure)");
     l.target_pressure = r.required_real("loading", "target_pressure", Range{0.0, 1e12, true, false}, "Pa");
     l.increments = r.int_value("loading", "increments", 1, 1000000, l.increments);
+    read_adaptive(r, l);
     return l;
   }
   if (r.has("loading", "target_pressure"))
@@ -465,6 +485,7 @@ LoadingSpec read_loading(const Reader& r, ContainerShape shape) {
       l.strain_ratio = *ratio;
     }
   }
+  read_adaptive(r, l);
   return l;
 }
 
@@ -642,6 +663,11 @@ std::string final_case_text(const CaseSpec& spec, const Container& c,
   else
     loading.insert("target_solid_fraction", l.target_solid_fraction);
   loading.insert("increments", static_cast<std::int64_t>(l.increments));
+  if (l.adaptive) {
+    loading.insert("adaptive", true);
+    loading.insert("min_step", l.min_step);
+    loading.insert("max_step", l.max_step);
+  }
   if (c.shape == ContainerShape::Box && l.control == Control::Displacement)
     loading.insert("strain_ratio", toml::array{l.strain_ratio.x(), l.strain_ratio.y(),
                                                l.strain_ratio.z()});

@@ -334,6 +334,44 @@ class IncrementSolver {
   CompactionSummary& summary_;
 };
 
+// The extrapolating predictor: x_{n+1} ≈ x_n + (Δλ_{n+1}/Δλ_n)(x_n − x_{n−1}) from the last two
+// converged increments (and the punch alike under force control).
+class Predictor {
+ public:
+  /// The positions and container before the sub-step of Δλ = `step` that just converged.
+  void remember(const std::vector<Vec3>& x_before, const Container& before, double step) {
+    x_before_ = x_before;
+    z_before_ = before.hi.z();
+    step_ = step;
+  }
+  /// Extrapolates x (and the punch of `next` under force control) for a step of Δλ = `step`.
+  /// Returns false, changing nothing, without a pair to extrapolate from or when a centre would
+  /// leave `next`.
+  bool extrapolate(double step, std::vector<Vec3>& x, Container& next, bool force) const {
+    if (!(step_ > 0.0) || x_before_.size() != x.size()) return false;
+    const double ratio = step / step_;
+    Container c = next;
+    if (force) c.hi.z() = next.hi.z() + ratio * (next.hi.z() - z_before_);
+    std::vector<Vec3> guess(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      guess[i] = x[i] + ratio * (x[i] - x_before_[i]);
+      if (!c.contains(guess[i])) return false;
+    }
+    x.swap(guess);
+    next = c;
+    return true;
+  }
+
+ private:
+  std::vector<Vec3> x_before_;
+  double z_before_ = 0.0, step_ = 0.0;
+};
+
+// Adaptive increments: at most this many stagger passes count as easy (the step grows by 1.5),
+// at least this many (or a cut-back) as hard (it halves).
+constexpr int kEasyPasses = 6;
+constexpr int kHardPasses = 15;
+
 }  // namespace
 
 void LoadSteppingOptions::validate() const {
@@ -347,6 +385,10 @@ void LoadSteppingOptions::validate() const {
     bad("loading", "loading.target_solid_fraction", target_solid_fraction, "must be in (0, 1)");
   }
   if (increments < 1) bad("loading", "loading.increments", increments, "must be >= 1");
+  if (adaptive) {
+    if (!(min_step > 0.0)) bad("loading", "loading.min_step", min_step, "must be > 0");
+    if (!(max_step >= min_step)) bad("loading", "loading.max_step", max_step, "must be >= loading.min_step");
+  }
   if (!(strain_ratio.minCoeff() >= 0.0 && strain_ratio.maxCoeff() > 0.0))
     bad("loading", "loading.strain_ratio", strain_ratio.maxCoeff(),
         "components must be >= 0 and not all 0");
@@ -396,11 +438,31 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
     }
   }
 
+  // The load parameter λ ∈ [0, 1]: wall displacement (solid fraction through the schedule) or
+  // punch force. `span` is the Δλ of a step of `amount` (D, or Pa under force control) from λ.
+  auto solid_fraction_at = [&](double l) { return totals.Vtrue / schedule->at(l).volume(); };
+  auto span = [&](double from, double amount) {
+    if (force) return amount / options.target_pressure;
+    const double goal = solid_fraction_at(from) + amount;
+    if (solid_fraction_at(1.0) <= goal) return 1.0 - from;
+    double lo = from, hi = 1.0;  // D(λ) increases with λ
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (solid_fraction_at(mid) < goal ? lo : hi) = mid;
+    }
+    return hi - from;
+  };
+  const double full_range = force ? options.target_pressure : options.target_solid_fraction - D0;
+  double amount = full_range / options.increments;
+  if (options.adaptive) amount = std::clamp(amount, options.min_step, options.max_step);
+  Predictor predictor;
+
   double lambda = 0.0;
   bool loaded = false;
-  for (int k = 1; k <= options.increments; ++k) {
+  for (int k = 1; lambda < 1.0; ++k) {
     const auto t0 = Clock::now();
-    const double lambda_k = static_cast<double>(k) / options.increments;
+    const double lambda_k = options.adaptive ? std::min(1.0, lambda + span(lambda, amount))
+                                             : static_cast<double>(k) / options.increments;
     double step = lambda_k - lambda;
     int cutbacks = 0;
     CurveRow totals_row;
@@ -417,14 +479,18 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       const double punch_force = force ? lambda_try * final_force : 0.0;
       const Bed saved_bed = bed;
       const ParticleState saved_state = state;
-      // A loaded bed deforms nearly affinely; a loose one does not (only what the walls touch
-      // moves), and an affine guess would overlap every resting contact.
-      if (loaded && !force) predict(bed.x, container, next);
+      const Container saved_container = container;
+      // A loaded bed deforms smoothly: extrapolate the last two converged increments, or map
+      // affinely to the new walls when there is no such pair yet. A loose one does not (only
+      // what the walls touch moves), and any guess would overlap every resting contact.
+      if (loaded && !predictor.extrapolate(lambda_try - lambda, bed.x, next, force))
+        if (!force) predict(bed.x, container, next);
       a = solver.solve(bed, next, state, Vpl_committed, loaded, punch_force);
       totals_row.passes += a.row.passes;
       totals_row.iterations += a.row.iterations;
       totals_row.evaluations += a.row.evaluations;
       if (a.ok) {
+        predictor.remember(saved_bed.x, saved_container, lambda_try - lambda);
         container = next;
         lambda = lambda_try;
         Vpl_committed = state.Vpl;
@@ -443,6 +509,13 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
         return summary;
       }
       step *= 0.5;
+    }
+    if (options.adaptive) {
+      // Grow after an easy increment, shrink after a hard one (docs/numerics.md).
+      if (cutbacks > 0 || totals_row.passes >= kHardPasses)
+        amount = std::max(options.min_step, 0.5 * amount);
+      else if (totals_row.passes <= kEasyPasses)
+        amount = std::min(options.max_step, 1.5 * amount);
     }
     CurveRow row = a.row;
     loaded = row.upper_punch_pressure > 0.0;

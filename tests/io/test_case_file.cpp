@@ -347,3 +347,19 @@ TEST_CASE("case file: force control needs a target pressure and no target solid 
   REQUIRE_THROWS_WITH(parse(edit(kCylinder, "increments", "control = \"servo\"\nincrements")),
                       Contains("loading.control") && Contains("\"servo\""));
 }
+
+TEST_CASE("case file: adaptive increments need their step bounds", "[io][case]") {
+  const std::string adaptive =
+      edit(kCylinder, "increments = 50", "increments = 50\nadaptive = true\nmin_step = 0.002\nmax_step = 0.02");
+  const CaseSpec c = parse(adaptive);
+  CHECK(c.loading.adaptive);
+  CHECK(c.loading.min_step == 0.002);
+  CHECK(c.loading.max_step == 0.02);
+  CHECK(parse(c.text).loading.max_step == 0.02);
+  REQUIRE_THROWS_WITH(parse(edit(adaptive, "min_step = 0.002\n", "")),
+                      Contains("loading.min_step") && Contains("required"));
+  REQUIRE_THROWS_WITH(parse(edit(adaptive, "max_step = 0.02", "max_step = 0.001")),
+                      Contains("loading.max_step") && Contains("0.001") && Contains(">= loading.min_step"));
+  REQUIRE_THROWS_WITH(parse(edit(kCylinder, "increments = 50", "increments = 50\nmax_step = 0.02")),
+                      Contains("loading.max_step") && Contains("only with loading.adaptive"));
+}

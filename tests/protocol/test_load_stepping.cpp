@@ -147,6 +147,39 @@ TEST_CASE("force control reaches the state displacement control reaches at that 
   CHECK(f.residual_ratio <= force.tolerance);
 }
 
+TEST_CASE("adaptive increments grow on easy steps and end exactly at the target",
+          "[protocol][load_stepping]") {
+  Material mat = demo_material();
+  mat.porosity = 0.0;
+  mat.densification = false;  // no history: both runs must end in the same state
+  auto run = [&](const LoadSteppingOptions& o) {
+    Container box;
+    Bed bed = test::jittered_lattice(2, 1e-3, 0.02, 0.98, 1.02, 7, box);
+    ParticleState state;
+    Rows rows;
+    const CompactionSummary s = compact(bed, box, state, mat, LbfgsMinimizer(LbfgsOptions{}), o, rows);
+    REQUIRE(s.completed);
+    for (const CurveRow& r : rows.rows) CHECK(r.residual_ratio <= o.tolerance);
+    return rows.rows;
+  };
+  LoadSteppingOptions fixed;
+  fixed.target_solid_fraction = 0.8;
+  fixed.increments = 24;
+  fixed.strain_ratio = Vec3(1, 1, 1);
+  LoadSteppingOptions adaptive = fixed;
+  adaptive.adaptive = true;
+  adaptive.min_step = 1e-3;
+  adaptive.max_step = 0.2;
+  const auto a = run(adaptive), f = run(fixed);
+  CHECK(a.size() < f.size());  // the lattice converges in a few passes: the step grows
+  CHECK(a.back().solid_fraction == Approx(0.8).epsilon(1e-12));
+  CHECK(test::rel_diff(a.back().upper_punch_pressure, f.back().upper_punch_pressure) <= 1e-4);
+  for (std::size_t k = 1; k < a.size(); ++k) {  // each step at most max_step in D
+    CHECK(a[k].solid_fraction > a[k - 1].solid_fraction);
+    CHECK(a[k].solid_fraction - a[k - 1].solid_fraction <= adaptive.max_step + 1e-12);
+  }
+}
+
 TEST_CASE("a target below the initial solid fraction is an input error", "[protocol][load_stepping]") {
   Container die;
   Bed bed = small_die_bed(die);

@@ -38,6 +38,8 @@ struct LoadingSpec {
   Control control = Control::Displacement;
   double target_solid_fraction = 0.0;  ///< displacement control: final D, in (initial D, 1)
   double target_pressure = 0.0;        ///< force control: final upper punch pressure, Pa, > 0
+  bool adaptive = false;               ///< adaptive increments between min_step and max_step
+  double min_step = 0.0, max_step = 0.0;  ///< D (displacement) or Pa (force)
   int increments = 50;                 ///< >= 1
   Vec3 strain_ratio = Vec3(0, 0, 1);   ///< box only: relative shrink rates of x, y, z
 };

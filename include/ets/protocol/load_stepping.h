@@ -19,6 +19,12 @@ struct LoadSteppingOptions {
   double target_solid_fraction = 0.9;  ///< displacement: final D = Σ Vtrue / V, in (D_initial, 1)
   double target_pressure = 0.0;        ///< force: final upper punch pressure, Pa, > 0
   int increments = 50;                 ///< equal steps of the wall displacement or punch force, >= 1
+  /// Adaptive increments: the step (in D, or Pa under force control) starts at the range over
+  /// `increments`, clamped to [min_step, max_step], grows ×1.5 after an easy increment and halves
+  /// after a hard one; cut-backs still halve a failing attempt.
+  bool adaptive = false;
+  double min_step = 0.0;               ///< > 0 when adaptive
+  double max_step = 0.0;               ///< >= min_step when adaptive
   Vec3 strain_ratio = Vec3(0, 0, 1);   ///< box: relative shrink rates of x, y, z (>= 0)
   double tolerance = 1e-6;             ///< residual ratio of an accepted increment
   Stagger stagger = Stagger::Converged;
