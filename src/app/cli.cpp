@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "ets/app/bench_stability.h"
 #include "ets/app/run_case.h"
 #include "ets/app/verify.h"
 #include "ets/error.h"
@@ -66,6 +67,17 @@ int run_cli(int argc, char** argv) {
   CLI::App* verify = app.add_subcommand("verify", "recompute a finished run and check its residual");
   verify->add_option("dir", dir, "the run's output directory")->required();
 
+  CLI::App* bench = app.add_subcommand("bench", "benchmarks that print figures (never timed tests)");
+  bench->require_subcommand(1);
+  StabilityOptions stability;
+  CLI::App* stab = bench->add_subcommand("stability", "seeded random sweep: every run converges or reports");
+  stab->add_option("--runs", stability.runs, "number of runs")->check(CLI::PositiveNumber);
+  stab->add_option("--seed", stability.seed, "seed of the sweep");
+  stab->add_option("--particles", stability.particles, "granules per bed")->check(CLI::Range(4, 100000));
+  stab->add_option("--max-increments", stability.max_increments, "increments drawn from [10, this]")->check(CLI::Range(10, 100000));
+  stab->add_option("--max-seconds", stability.max_seconds, "wall-time bound per run, s")->check(CLI::PositiveNumber);
+  stab->add_option("--out", stability.out_dir, "folder for the runs (default: a temporary one)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -73,6 +85,7 @@ int run_cli(int argc, char** argv) {
   }
   try {
     if (*run) return run_command(case_path, out, sets);
+    if (*bench) return run_stability(stability, std::cout).failures == 0 ? 0 : 1;
     return verify_command(dir);
   } catch (const InputError& e) {
     std::fprintf(stderr, "ets: error: %s\n", e.what());

@@ -73,6 +73,8 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   options.stagger = spec.solver.stagger;
   options.stagger_tol = spec.solver.stagger_tol;
   options.max_passes = spec.solver.max_passes;
+  options.max_seconds = spec.solver.max_seconds;
+  options.extrapolate = spec.solver.method == Method::Newton || spec.solver.method == Method::Auto;
   options.validate();
   const auto minimizer = make_minimizer(spec.solver.method, kSolveMargin * spec.solver.tolerance,
                                         spec.solver.max_iterations);

@@ -67,7 +67,7 @@ const std::vector<Section>& schema() {
       {"loading", {"control", "target_solid_fraction", "target_pressure", "increments", "strain_ratio",
                    "adaptive", "min_step", "max_step"}},
       {"solver",
-       {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations"}},
+       {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations", "max_seconds"}},
       {"output", {"dir", "vtk_every"}},
   };
   return sections;
@@ -498,6 +498,7 @@ SolverSpec read_solver(const Reader& r) {
     s.stagger = *m == 0 ? Stagger::Converged : Stagger::Lagged;
   s.stagger_tol = r.real("solver", "stagger_tol", Range{0.0, 1.0, true, true}, "", s.stagger_tol);
   s.max_passes = r.int_value("solver", "max_passes", 1, kIntMax, s.max_passes);
+  s.max_seconds = r.real("solver", "max_seconds", Range{0.0, 1e9}, "s", s.max_seconds);
   s.max_iterations = r.int_value("solver", "max_iterations", 1, kIntMax, s.max_iterations);
   return s;
 }
@@ -679,6 +680,7 @@ std::string final_case_text(const CaseSpec& spec, const Container& c,
   solver.insert("stagger", to_string(s.stagger));
   solver.insert("stagger_tol", s.stagger_tol);
   solver.insert("max_passes", static_cast<std::int64_t>(s.max_passes));
+  if (s.max_seconds > 0.0) solver.insert("max_seconds", s.max_seconds);
   solver.insert("max_iterations", static_cast<std::int64_t>(s.max_iterations));
 
   toml::table output;

@@ -107,6 +107,7 @@ void measure(const Container& c, const Totals& totals, const PotentialResult& r,
 
 struct Attempt {
   bool ok = false;
+  bool timed_out = false;  // max_seconds ran out: stop, do not cut back
   std::string message;
   CurveRow row;  // measurements plus the pass counts of this attempt
 };
@@ -202,7 +203,7 @@ class IncrementSolver {
   IncrementSolver(const Material& m, const Minimizer& minimizer, const Minimizer* polish,
                   const LoadSteppingOptions& o, const Totals& totals, CompactionSummary& summary)
       : material_(m), minimizer_(minimizer), polish_(polish), options_(o), totals_(totals),
-        summary_(summary) {}
+        summary_(summary), start_(Clock::now()) {}
 
   /// `loaded`: the bed carried load at the last converged increment. The volume feedback
   /// (potential.h) is used only then: in a loose bed at first contact it stiffens particles
@@ -221,6 +222,12 @@ class IncrementSolver {
     double best_change = std::numeric_limits<double>::infinity();
     int best_pass = 0;
     for (int pass = 1;; ++pass) {
+      if (options_.max_seconds > 0.0 && seconds_since(start_) > options_.max_seconds) {
+        a.timed_out = true;
+        a.message = "time limit of " + fmt(options_.max_seconds) + " s reached in pass " +
+                    std::to_string(pass);
+        return a;
+      }
       const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
                                loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
                                kForceFloor * fallback_force()};
@@ -332,6 +339,7 @@ class IncrementSolver {
   const LoadSteppingOptions& options_;
   const Totals& totals_;
   CompactionSummary& summary_;
+  const Clock::time_point start_;
 };
 
 // The extrapolating predictor: x_{n+1} ≈ x_n + (Δλ_{n+1}/Δλ_n)(x_n − x_{n−1}) from the last two
@@ -398,6 +406,7 @@ void LoadSteppingOptions::validate() const {
     bad("solver", "solver.stagger_tol", stagger_tol, "must be in (0, 1)");
   if (max_passes < 1) bad("solver", "solver.max_passes", max_passes, "must be >= 1");
   if (max_cutbacks < 0) bad("solver", "max_cutbacks", max_cutbacks, "must be >= 0");
+  if (!(max_seconds >= 0.0)) bad("solver", "solver.max_seconds", max_seconds, "must be >= 0 (0: no limit)");
 }
 
 CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
@@ -483,14 +492,16 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       // A loaded bed deforms smoothly: extrapolate the last two converged increments, or map
       // affinely to the new walls when there is no such pair yet. A loose one does not (only
       // what the walls touch moves), and any guess would overlap every resting contact.
-      if (loaded && !predictor.extrapolate(lambda_try - lambda, bed.x, next, force))
-        if (!force) predict(bed.x, container, next);
+      const bool extrapolated =
+          loaded && options.extrapolate && predictor.extrapolate(lambda_try - lambda, bed.x, next, force);
+      if (loaded && !extrapolated && !force) predict(bed.x, container, next);
       a = solver.solve(bed, next, state, Vpl_committed, loaded, punch_force);
       totals_row.passes += a.row.passes;
       totals_row.iterations += a.row.iterations;
       totals_row.evaluations += a.row.evaluations;
       if (a.ok) {
-        predictor.remember(saved_bed.x, saved_container, lambda_try - lambda);
+        // Only a pair of loaded states extrapolates: first contact is not smooth.
+        if (loaded) predictor.remember(saved_bed.x, saved_container, lambda_try - lambda);
         container = next;
         lambda = lambda_try;
         Vpl_committed = state.Vpl;
@@ -498,6 +509,14 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       }
       bed = saved_bed;
       state = saved_state;
+      if (a.timed_out) {
+        summary.timed_out = true;
+        summary.message = "increment " + std::to_string(k) + ": " + a.message;
+        bed = start_bed;
+        state = start_state;
+        container = start_container;
+        return summary;
+      }
       ++summary.increments_rejected;
       observer.on_cutback(k, ++cutbacks, a.message);
       if (cutbacks > options.max_cutbacks) {

@@ -180,6 +180,24 @@ TEST_CASE("adaptive increments grow on easy steps and end exactly at the target"
   }
 }
 
+TEST_CASE("a run past its time bound stops at once and keeps what converged",
+          "[protocol][load_stepping]") {
+  Container die;
+  Bed bed = small_die_bed(die);
+  ParticleState state;
+  LoadSteppingOptions o;
+  o.target_solid_fraction = 0.55;
+  o.increments = 8;
+  o.max_seconds = 1e-9;  // spent before the first pass
+  Rows rows;
+  const CompactionSummary s = compact(bed, die, state, demo_material(), LbfgsMinimizer(LbfgsOptions{}), o, rows);
+  CHECK_FALSE(s.completed);
+  CHECK(s.timed_out);
+  CHECK(s.message.find("time limit") != std::string::npos);
+  CHECK(rows.cutbacks.empty());  // no retries once the time is out
+  CHECK(rows.rows.empty());
+}
+
 TEST_CASE("a target below the initial solid fraction is an input error", "[protocol][load_stepping]") {
   Container die;
   Bed bed = small_die_bed(die);

@@ -51,6 +51,7 @@ struct SolverSpec {
   double stagger_tol = 1e-6;           ///< largest relative change of P̄ and R in a pass
   int max_passes = 50;                 ///< stagger passes per increment
   int max_iterations = 20000;          ///< per minimisation
+  double max_seconds = 0.0;            ///< wall-time bound of the compaction, s (0: none)
 };
 
 struct OutputSpec {

@@ -22,6 +22,10 @@ struct LoadSteppingOptions {
   /// Adaptive increments: the step (in D, or Pa under force control) starts at the range over
   /// `increments`, clamped to [min_step, max_step], grows ×1.5 after an easy increment and halves
   /// after a hard one; cut-backs still halve a failing attempt.
+  /// Start of a loaded increment: extrapolate the last two converged loaded increments (Newton
+  /// rewards a close start), or map affinely to the new walls (robust for L-BFGS and FIRE: the
+  /// extrapolation cost the demo 5× the passes at its first loaded increments).
+  bool extrapolate = false;
   bool adaptive = false;
   double min_step = 0.0;               ///< > 0 when adaptive
   double max_step = 0.0;               ///< >= min_step when adaptive
@@ -31,6 +35,9 @@ struct LoadSteppingOptions {
   double stagger_tol = 1e-6;           ///< largest relative change of P̄ and R in the last pass
   int max_passes = 50;                 ///< stagger passes before an increment counts as failed
   int max_cutbacks = 5;                ///< halvings of a failing increment before stopping
+  /// Wall-time bound of the compaction, s (0: none). Checked before every pass; when it is
+  /// exceeded the run stops at once (no cut-back) in the state of its last reported increment.
+  double max_seconds = 0.0;
   /// Throws InputError (file "loading"/"solver", the key and its range) on a bad field.
   void validate() const;
 };
@@ -51,6 +58,7 @@ class IncrementObserver {
 struct CompactionSummary {
   bool completed = false;      ///< reached the target solid fraction
   std::string message;         ///< the reason when not completed
+  bool timed_out = false;      ///< stopped by max_seconds
   int increments_done = 0;
   int increments_rejected = 0; ///< failed attempts that were cut back
   int polished_passes = 0;     ///< passes the polishing minimiser finished
