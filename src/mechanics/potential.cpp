@@ -38,7 +38,10 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
   double sum_force = 0.0;
   std::vector<ClipPlane> planes;
   for (int i = 0; i < n; ++i) {
-    const bool separate = contacts.planes(i, planes);
+    // A centre beyond a wall is no configuration of the model (a ball there loses its volume
+    // and, under a body force, would fall without bound): not valid, so line searches back off.
+    const bool inside = data.container->contains(x[i]);
+    const bool separate = inside && contacts.planes(i, planes);
     const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes) : ClippedBall{};
     if (!separate || !ball.valid) {
       out.valid = false;
