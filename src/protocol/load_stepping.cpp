@@ -329,7 +329,7 @@ class IncrementSolver {
   static constexpr int kMaxRestarts = 10;
   // A stagger whose change has not reached a new low in this many passes is cycling, not
   // converging: the increment is cut back instead of running out its max_passes.
-  static constexpr int kStagnantPasses = 12;
+  static constexpr int kStagnantPasses = 20;
   // The force scale of a pass that starts without contacts: H̄·R0².
   double fallback_force() const { return material_.hardness * totals_.mean_R0 * totals_.mean_R0; }
 
