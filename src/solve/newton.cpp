@@ -73,6 +73,7 @@ MinimizerSummary NewtonMinimizer::minimize(Objective& objective, Eigen::VectorXd
     return out;
   };
   if (!finite(e, g)) return finish(Termination::NonFinite, "non-finite energy or gradient at the start point");
+  out.residual_history.push_back(e.residual_ratio);
 
   SparseCholesky cholesky;
   double largest_shift = 0.0;
@@ -116,6 +117,7 @@ MinimizerSummary NewtonMinimizer::minimize(Objective& objective, Eigen::VectorXd
         x = trial;
         g.swap(g_trial);
         e = et;
+        out.residual_history.push_back(e.residual_ratio);
         accepted = true;
         break;
       }

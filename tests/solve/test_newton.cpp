@@ -3,12 +3,15 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "ets/error.h"
+#include "ets/mechanics/equilibrium_objective.h"
 #include "ets/solve/newton.h"
 #include "ets/solve/sparse_cholesky.h"
 #include "../support/test_objectives.h"
+#include "../support/scenes.h"
 
 namespace {
 
@@ -136,4 +139,28 @@ TEST_CASE("Newton options are validated", "[newton]") {
   o = NewtonOptions{};
   o.armijo = 0.7;
   CHECK(rejection(o).find("solver.newton.armijo") != std::string::npos);
+}
+
+TEST_CASE("Newton converges quadratically on the Hessian of a compressed bed", "[newton]") {
+  // A jittered 3×3×3 lattice with impinged caps (R = 1.1 R0) and frozen P̄: the minimum of Π is
+  // a nearby equilibrium. The last steps must square the residual (up to a constant).
+  ets::test::Scene s = ets::test::lattice_scene(1.1, 41);
+  const ets::PotentialData data = s.data();
+  ets::EquilibriumObjective f(data, s.bed.x, 1.0, 1.0);
+  Eigen::VectorXd u = f.to_scaled(s.bed.x);
+  NewtonOptions o;
+  o.tolerance = 1e-12;
+  const auto r = NewtonMinimizer(o).minimize(f, u);
+  REQUIRE(r.termination == Termination::Converged);
+  const std::vector<double>& h = r.residual_history;
+  std::ostringstream sequence;
+  for (double v : h) sequence << v << " ";
+  INFO("residual sequence: " << sequence.str());
+  REQUIRE(h.size() >= 3);
+  CHECK(h.back() <= 1e-12);
+  // Quadratic: r_{k+1} <= C r_k² over the last two steps, with C = 100 (the residual is a ratio
+  // of O(1) forces; a linear rate would need r_{k+1}/r_k fixed, which this forbids at 1e-12).
+  const std::size_t n = h.size();
+  CHECK(h[n - 1] <= 100.0 * h[n - 2] * h[n - 2]);
+  CHECK(h[n - 2] < h[n - 3]);
 }

@@ -4,6 +4,7 @@
 // Objective reports (ets-model.md §7), never a gradient norm or an energy change.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -46,6 +47,8 @@ struct MinimizerSummary {
   double residual_ratio = 0.0;  ///< at the returned x
   double energy = 0.0;          ///< at the returned x
   int fallbacks = 0;            ///< later minimisers a chain had to run (fallback.h)
+  /// Newton: the residual ratio at the start and after every accepted step (others: empty).
+  std::vector<double> residual_history;
   bool converged() const { return termination == Termination::Converged; }
 };
 
