@@ -71,11 +71,11 @@ int run_cli(int argc, char** argv) {
   bench->require_subcommand(1);
   StabilityOptions stability;
   CLI::App* stab = bench->add_subcommand("stability", "seeded random sweep: every run converges or reports");
-  stab->add_option("--runs", stability.runs, "number of runs")->check(CLI::PositiveNumber);
+  stab->add_option("--runs", stability.runs, "number of runs")->check(CLI::Range(1, 1000000));
   stab->add_option("--seed", stability.seed, "seed of the sweep");
   stab->add_option("--particles", stability.particles, "granules per bed")->check(CLI::Range(4, 100000));
   stab->add_option("--max-increments", stability.max_increments, "increments drawn from [10, this]")->check(CLI::Range(10, 100000));
-  stab->add_option("--max-seconds", stability.max_seconds, "wall-time bound per run, s")->check(CLI::PositiveNumber);
+  stab->add_option("--max-seconds", stability.max_seconds, "wall-time bound per run, s")->check(CLI::Range(1e-3, 1e9));
   stab->add_option("--out", stability.out_dir, "folder for the runs (default: a temporary one)");
 
   try {
