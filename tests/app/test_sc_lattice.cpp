@@ -57,11 +57,8 @@ TEST_CASE("sc lattice case reproduces the simple-cubic table of ets-model.md §9
   // to 5e-5, i.e. 6.8e-4 relative. 1e-3 covers the rounding and nothing more.
   const double kTable = 1e-3;
   // Every particle of an isotropically loaded simple-cubic lattice has the same cell (the box
-  // walls lie a0/2 beyond the outer layer). The minimiser keeps the positions symmetric only to
-  // its residual: forces ≤ 1e-6 F̄ allow displacements ~1e-6 F̄/k ~ 1e-7 R0 (k ~ F̄/R0 for caps),
-  // and R follows its cell to the same order (measured: 1e-13 with the affine predictor that
-  // L-BFGS uses, 1.3e-9 with the extrapolating one).
-  const double kSymmetry = 1e-7;
+  // walls lie a0/2 beyond the outer layer), so R agrees up to round-off of the R solve (~1e-13).
+  const double kSymmetry = 1e-9;
   // Isotropy and the balance of the punches hold up to the equilibrium residual (tolerance 1e-6
   // of the mean contact force), so pressures of different walls agree to that order.
   const double kIsotropy = 1e-6;
