@@ -501,7 +501,8 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       totals_row.evaluations += a.row.evaluations;
       if (a.ok) {
         // Only a pair of loaded states extrapolates: first contact is not smooth.
-        if (loaded) predictor.remember(saved_bed.x, saved_container, lambda_try - lambda);
+        if (loaded && options.extrapolate)
+          predictor.remember(saved_bed.x, saved_container, lambda_try - lambda);
         container = next;
         lambda = lambda_try;
         Vpl_committed = state.Vpl;
