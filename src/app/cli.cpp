@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "ets/app/bench_stability.h"
+#include "ets/app/bench_work_precision.h"
 #include "ets/app/run_case.h"
 #include "ets/app/verify.h"
 #include "ets/error.h"
@@ -31,9 +32,10 @@ int run_command(const std::string& case_path, const std::string& out,
   if (s.method == "auto") std::printf("; %d passes fell back from Newton to L-BFGS", s.fallback_passes);
   std::printf("\n");
   std::printf("time: %.2f s total (fill %.2f, tessellation %.2f, geometry %.2f, minimisation "
-              "%.2f, output %.2f)\n",
+              "%.2f of which factorisation %.2f, output %.2f); %d evaluations, %d Hessians\n",
               s.seconds.total, s.seconds.fill, s.seconds.tessellation, s.seconds.geometry,
-              s.seconds.minimisation, s.seconds.output);
+              s.seconds.minimisation, s.seconds.factorization, s.seconds.output, s.evaluations,
+              s.hessians);
   std::printf("results: %s/ (curve.csv, particles.csv, summary.json, curve.png, *.vtu)\n",
               dir.c_str());
   return s.status == "converged" ? 0 : 1;
@@ -78,6 +80,19 @@ int run_cli(int argc, char** argv) {
   stab->add_option("--max-seconds", stability.max_seconds, "wall-time bound per run, s")->check(CLI::Range(1e-3, 1e9));
   stab->add_option("--out", stability.out_dir, "folder for the runs (default: a temporary one)");
 
+  WorkPrecisionOptions wp;
+  CLI::App* work = bench->add_subcommand("work-precision", "run time against error: the solver settings on one bed");
+  work->add_option("case", wp.case_path, "case file (TOML)")->required();
+  work->add_option("--out", wp.out_dir, "folder for bed.csv, runs/, work_precision.csv and .png")->required();
+  work->add_option("--set", wp.sets, "override a case key: section.key=value (repeatable)");
+  work->add_option("--methods", wp.methods, "methods of the matrix (default fire,lbfgs,newton)")->delimiter(',');
+  work->add_option("--tolerances", wp.tolerances, "tolerances of the matrix (default 1e-4,1e-6,1e-8)")->delimiter(',');
+  work->add_option("--staggers", wp.staggers, "staggers of the matrix (default lagged,converged)")->delimiter(',');
+  work->add_option("--increments", wp.increments, "increment counts of the matrix (default 25,50,100)")->delimiter(',');
+  work->add_option("--reference-tolerance", wp.reference_tolerance, "tolerance of the Newton reference (default 1e-11)");
+  work->add_option("--reference-factor", wp.reference_factor, "reference increments over the largest count (default 4)");
+  work->add_option("--max-seconds", wp.max_seconds, "wall-time bound of each run, s (default 900)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -85,6 +100,7 @@ int run_cli(int argc, char** argv) {
   }
   try {
     if (*run) return run_command(case_path, out, sets);
+    if (*work) return run_work_precision(wp, std::cout).reference_status == "converged" ? 0 : 1;
     if (*bench) return run_stability(stability, std::cout).failures == 0 ? 0 : 1;
     return verify_command(dir);
   } catch (const InputError& e) {

@@ -15,12 +15,15 @@ namespace {
 // Writes the result files and one progress line per increment.
 class Observer : public IncrementObserver {
  public:
-  Observer(RunOutput& output, std::ostream& progress, int increments, int max_cutbacks)
-      : output_(output), progress_(progress), increments_(increments), max_cutbacks_(max_cutbacks) {}
+  Observer(RunOutput& output, std::ostream& progress, int increments, int max_cutbacks,
+           IncrementObserver* listener)
+      : output_(output), progress_(progress), increments_(increments),
+        max_cutbacks_(max_cutbacks), listener_(listener) {}
 
   void on_increment(const CurveRow& r, const Bed& bed, const ParticleState& state,
                     const Container& container) override {
     output_.on_increment(r, bed, state, container);
+    if (listener_) listener_->on_increment(r, bed, state, container);
     char counter[32], line[200];
     if (increments_ > 0)  // adaptive runs (0) do not know their count in advance
       std::snprintf(counter, sizeof counter, "%4d/%d", r.increment, increments_);
@@ -45,6 +48,7 @@ class Observer : public IncrementObserver {
   RunOutput& output_;
   std::ostream& progress_;
   int increments_, max_cutbacks_;
+  IncrementObserver* listener_;
 };
 
 // Each pass is solved to this fraction of the case tolerance, so that the state update that
@@ -58,7 +62,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostream& progress) {
+RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostream& progress,
+                    IncrementObserver* listener) {
   const auto t0 = std::chrono::steady_clock::now();
   LoadSteppingOptions options;
   options.control = spec.loading.control;
@@ -96,7 +101,7 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
 
   RunOutput output(out_dir, spec);
   Observer observer(output, progress, options.adaptive ? 0 : spec.loading.increments,
-                    options.max_cutbacks);
+                    options.max_cutbacks, listener);
   ParticleState state;
   Container container = initial.container;
   const CompactionSummary c = compact(initial.bed, container, state, spec.material, *minimizer,
@@ -121,6 +126,9 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   summary.seconds.tessellation = c.seconds_tessellation;
   summary.seconds.geometry = c.seconds_geometry;
   summary.seconds.minimisation = c.seconds_minimisation;
+  summary.seconds.factorization = c.seconds_factorization;
+  summary.evaluations = c.evaluations;
+  summary.hessians = c.hessians;
   summary.seconds.total = seconds_since(t0);
   summary.case_path = spec.path;
   summary.case_text = spec.text;

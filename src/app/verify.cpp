@@ -57,7 +57,7 @@ VerifyReport verify_result(const std::string& dir) {
   double mean_R0 = 0.0;
   for (double r : bed.R0) mean_R0 += r / bed.size();
   const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr, nullptr,
-                           kForceFloor * spec.material.hardness * mean_R0 * mean_R0};
+                           force_floor(spec.solver.tolerance) * spec.material.hardness * mean_R0 * mean_R0};
   const PotentialResult r = evaluate_potential(data, bed.x);
   report.residual_ratio = r.valid ? r.residual_ratio : INFINITY;
   report.upper_punch_pressure = r.wall_force[static_cast<int>(Wall::Top)] / container.punch_area();

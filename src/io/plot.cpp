@@ -75,6 +75,60 @@ std::string read_text(const fs::path& path) {
   return s;
 }
 
+// Runs gnuplot on `body` (everything after the terminal and output lines) for a png of
+// `size` ("W,H"), written to a temporary file beside `png_path` and renamed into place.
+bool run_gnuplot(const std::string& body, const std::string& size, const std::string& png_path,
+                 std::string* error) {
+  static std::atomic<int> calls{0};
+  const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(calls++);
+  std::error_code ec;
+  const fs::path tmpdir = fs::temp_directory_path(ec);
+  if (ec) return fail(error, "no temporary folder: " + ec.message());
+  const fs::path script = tmpdir / ("ets_plot_" + tag + ".gp");
+  const fs::path log = tmpdir / ("ets_plot_" + tag + ".log");
+  const std::string tmp_png = png_path + ".tmp." + tag;
+  {
+    std::ofstream gp(script);
+    gp << "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
+          "  set terminal pngcairo size " << size << " enhanced font ',10'\n"
+          "} else {\n"
+          "  set terminal png size " << size << "\n"
+          "}\n"
+       << "set output " << gnuplot_quote(tmp_png) << "\n"
+       << body << "unset output\n";
+    if (!gp) return fail(error, "cannot write the gnuplot script " + script.string());
+  }
+
+  const std::string command = "gnuplot " + shell_quote(script.string()) + " >" +
+                              shell_quote(log.string()) + " 2>&1";
+  const int status = std::system(command.c_str());
+  const std::string output = read_text(log);
+  fs::remove(script, ec);
+  fs::remove(log, ec);
+
+  std::string reason;
+  if (status == -1)
+    reason = "cannot start a shell to run gnuplot";
+  else if (!WIFEXITED(status))
+    reason = "gnuplot was killed";
+  else if (WEXITSTATUS(status) == 127)
+    reason = "gnuplot is not installed (not found on PATH)";
+  else if (WEXITSTATUS(status) != 0)
+    reason = "gnuplot failed (exit " + std::to_string(WEXITSTATUS(status)) + "): " + output;
+  else if (!fs::exists(tmp_png, ec) || fs::file_size(tmp_png, ec) == 0)
+    reason = "gnuplot wrote no image: " + output;
+  if (!reason.empty()) {
+    fs::remove(tmp_png, ec);
+    return fail(error, reason);
+  }
+  fs::rename(tmp_png, png_path, ec);
+  if (ec) {
+    fs::remove(tmp_png, ec);
+    return fail(error, "cannot rename the plot to " + png_path + ": " + ec.message());
+  }
+  return true;
+}
+
 }  // namespace
 
 bool plot_curve(const std::string& curve_csv_path, const std::string& png_path,
@@ -89,75 +143,66 @@ bool plot_curve(const std::string& curve_csv_path, const std::string& png_path,
     const std::string D = "column(" + std::to_string(col[0]) + ")";
     const std::string up = "(column(" + std::to_string(col[1]) + ")/1e6)";
     const std::string wall = "(column(" + std::to_string(col[2]) + ")/1e6)";
-
-    static std::atomic<int> calls{0};
-    const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(calls++);
-    std::error_code ec;
-    const fs::path tmpdir = fs::temp_directory_path(ec);
-    if (ec) return fail(error, "no temporary folder: " + ec.message());
-    const fs::path script = tmpdir / ("ets_plot_" + tag + ".gp");
-    const fs::path log = tmpdir / ("ets_plot_" + tag + ".log");
-    const std::string tmp_png = png_path + ".tmp." + tag;
     const std::string data = gnuplot_quote(curve_csv_path);
+    std::ostringstream gp;
+    gp << "set datafile separator ','\n"
+          "set grid\n"
+          "set key top left\n"
+          "set multiplot layout 1,2\n"
+          "set xlabel 'solid fraction D'\n"
+          "set ylabel 'pressure (MPa)'\n"
+          "set title 'Pressures'\n"
+       << "plot " << data << " skip 1 using (" << D << "):" << up
+       << " with linespoints pt 7 ps 0.5 title 'upper punch', \\\n     " << data
+       << " skip 1 using (" << D << "):" << wall
+       << " with linespoints pt 7 ps 0.5 title 'die wall'\n"
+       << "set xlabel 'upper punch pressure (MPa)'\n"
+          "set ylabel 'ln(1/(1-D))'\n"
+          "set title 'Heckel'\n"
+          "unset key\n"
+       << "plot " << data << " skip 1 using " << up << ":(log(1/(1-" << D
+       << "))) with linespoints pt 7 ps 0.5\n"
+       << "unset multiplot\n";
+    return run_gnuplot(gp.str(), "1200,500", png_path, error);
+  } catch (const std::exception& e) {
+    return fail(error, std::string("plot failed: ") + e.what());
+  }
+}
 
-    {
-      std::ofstream gp(script);
-      gp << "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
-            "  set terminal pngcairo size 1200,500 enhanced font ',10'\n"
-            "} else {\n"
-            "  set terminal png size 1200,500\n"
-            "}\n"
-         << "set output " << gnuplot_quote(tmp_png) << "\n"
-         << "set datafile separator ','\n"
-            "set grid\n"
-            "set key top left\n"
-            "set multiplot layout 1,2\n"
-            "set xlabel 'solid fraction D'\n"
-            "set ylabel 'pressure (MPa)'\n"
-            "set title 'Pressures'\n"
-         << "plot " << data << " skip 1 using (" << D << "):" << up
-         << " with linespoints pt 7 ps 0.5 title 'upper punch', \\\n     " << data
-         << " skip 1 using (" << D << "):" << wall
-         << " with linespoints pt 7 ps 0.5 title 'die wall'\n"
-         << "set xlabel 'upper punch pressure (MPa)'\n"
-            "set ylabel 'ln(1/(1-D))'\n"
-            "set title 'Heckel'\n"
-            "unset key\n"
-         << "plot " << data << " skip 1 using " << up << ":(log(1/(1-" << D
-         << "))) with linespoints pt 7 ps 0.5\n"
-         << "unset multiplot\n"
-            "unset output\n";
-      if (!gp) return fail(error, "cannot write the gnuplot script " + script.string());
-    }
-
-    const std::string command = "gnuplot " + shell_quote(script.string()) + " >" +
-                                shell_quote(log.string()) + " 2>&1";
-    const int status = std::system(command.c_str());
-    const std::string output = read_text(log);
-    fs::remove(script, ec);
-    fs::remove(log, ec);
-
-    std::string reason;
-    if (status == -1)
-      reason = "cannot start a shell to run gnuplot";
-    else if (!WIFEXITED(status))
-      reason = "gnuplot was killed";
-    else if (WEXITSTATUS(status) == 127)
-      reason = "gnuplot is not installed (not found on PATH)";
-    else if (WEXITSTATUS(status) != 0)
-      reason = "gnuplot failed (exit " + std::to_string(WEXITSTATUS(status)) + "): " + output;
-    else if (!fs::exists(tmp_png, ec) || fs::file_size(tmp_png, ec) == 0)
-      reason = "gnuplot wrote no image: " + output;
-    if (!reason.empty()) {
-      fs::remove(tmp_png, ec);
-      return fail(error, reason);
-    }
-    fs::rename(tmp_png, png_path, ec);
-    if (ec) {
-      fs::remove(tmp_png, ec);
-      return fail(error, "cannot rename the plot to " + png_path + ": " + ec.message());
-    }
-    return true;
+bool plot_work_precision(const std::string& csv_path, const std::vector<std::string>& methods,
+                         const std::string& png_path, std::string* error) {
+  try {
+    std::vector<int> col;
+    std::string why;
+    if (!find_columns(csv_path, {"method", "stagger", "seconds", "error"}, col, why))
+      return fail(error, why);
+    const std::string method = "strcol(" + std::to_string(col[0]) + ")";
+    const std::string stagger = "strcol(" + std::to_string(col[1]) + ")";
+    const std::string seconds = "column(" + std::to_string(col[2]) + ")";
+    const std::string err = "column(" + std::to_string(col[3]) + ")";
+    const std::string data = gnuplot_quote(csv_path);
+    std::ostringstream gp;
+    gp << "set datafile separator ','\n"
+          "set logscale xy\n"
+          "set format x '10^{%L}'\n"
+          "set grid\n"
+          "set key outside right\n"
+          "set xlabel 'error in the upper punch pressure (largest relative deviation)'\n"
+          "set ylabel 'wall time (s)'\n"
+          "set title 'Work against precision'\n"
+          "plot ";
+    int series = 0;
+    for (const std::string& m : methods)
+      for (const char* s : {"converged", "lagged"}) {
+        gp << (series ? ", \\\n     " : "") << data << " skip 1 using ((" << method << " eq "
+           << gnuplot_quote(m) << " && " << stagger << " eq '" << s << "' && " << err
+           << " > 0) ? " << err << " : NaN):(" << seconds << ") with points pt "
+           << (std::string(s) == "converged" ? 7 : 6) << " lc " << 1 + series / 2
+           << " ps 1.2 title " << gnuplot_quote(m + ", " + s);
+        ++series;
+      }
+    gp << "\n";
+    return run_gnuplot(gp.str(), "1000,650", png_path, error);
   } catch (const std::exception& e) {
     return fail(error, std::string("plot failed: ") + e.what());
   }

@@ -64,6 +64,8 @@ std::string summary_json(const RunSummary& s) {
   w.key("method").value(s.method);
   w.key("tolerance").value(s.tolerance);
   w.key("stagger").value(s.stagger);
+  w.key("evaluations").value(s.evaluations);
+  w.key("hessians").value(s.hessians);
   w.end_object();
 
   w.key("seconds").begin_object();
@@ -72,6 +74,7 @@ std::string summary_json(const RunSummary& s) {
   w.key("tessellation").value(s.seconds.tessellation);
   w.key("geometry").value(s.seconds.geometry);
   w.key("minimisation").value(s.seconds.minimisation);
+  w.key("factorization").value(s.seconds.factorization);
   w.key("output").value(s.seconds.output);
   w.end_object();
 

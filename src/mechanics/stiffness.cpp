@@ -117,8 +117,18 @@ bool differenced_blocks(const PotentialData& data, std::vector<Vec3>& x, int i,
       x[L[c]][a] = saved - step;
       const Eigen::VectorXd minus = local_forces(data, x, i, planes, L, ok_minus);
       x[L[c]][a] = saved;
-      if (!ok_plus || !ok_minus) return false;
-      K.col(3 * c + a) = -(plus - minus) / (2.0 * step);
+      if (ok_plus && ok_minus) {
+        K.col(3 * c + a) = -(plus - minus) / (2.0 * step);
+        continue;
+      }
+      // One side leaves the valid region (a centre within the step of a plane it may not
+      // cross): a one-sided difference from x itself.
+      if (!ok_plus && !ok_minus) return false;
+      bool ok_here = false;
+      const Eigen::VectorXd here = local_forces(data, x, i, planes, L, ok_here);
+      if (!ok_here) return false;
+      K.col(3 * c + a) = ok_plus ? Eigen::VectorXd(-(plus - here) / step)
+                                 : Eigen::VectorXd(-(here - minus) / step);
     }
   }
   for (int r = 0; r < m; ++r)

@@ -230,7 +230,7 @@ class IncrementSolver {
       }
       const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
                                loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
-                               kForceFloor * fallback_force()};
+                               force_floor(options_.tolerance) * fallback_force()};
       MinimizerSummary s = minimise(minimizer_, data, bed, container, punch_force, a.row);
       // L-BFGS compares energies, which run out of digits near a residual of 1e-7..1e-6 on
       // large dense beds; FIRE uses forces only and finishes such a pass from where it stopped.
@@ -264,7 +264,7 @@ class IncrementSolver {
       }
       const auto t1 = Clock::now();
       const PotentialData report{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr,
-                                 nullptr, kForceFloor * fallback_force()};
+                                 nullptr, force_floor(options_.tolerance) * fallback_force()};
       const PotentialResult r = evaluate_potential(report, bed.x);
       summary_.seconds_geometry += seconds_since(t1);
       measure(container, totals_, r, a.row);
@@ -315,6 +315,9 @@ class IncrementSolver {
       counts.iterations += s.iterations;
       summary_.fallback_passes += s.fallbacks > 0;
       counts.evaluations += objective.evaluations();
+      summary_.evaluations += objective.evaluations();
+      summary_.hessians += objective.hessians();
+      summary_.seconds_factorization += s.factorization_seconds;
       if (std::isfinite(s.residual_ratio)) {
         bed.x = objective.to_positions(u);
         container = objective.container_at(u);

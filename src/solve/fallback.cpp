@@ -21,10 +21,12 @@ MinimizerSummary FallbackMinimizer::minimize(Objective& objective, Eigen::Vector
     message += (k ? "; " : "") + names_[k] + ": " + to_string(s.termination) + " (" + s.message + ")";
     const int iterations = total.iterations + s.iterations, evaluations = total.evaluations + s.evaluations;
     const int fallbacks = static_cast<int>(k);
+    const double factorization = total.factorization_seconds + s.factorization_seconds;
     total = s;
     total.iterations = iterations;
     total.evaluations = evaluations;
     total.fallbacks = fallbacks;
+    total.factorization_seconds = factorization;
     if (s.converged()) break;
   }
   total.message = message;

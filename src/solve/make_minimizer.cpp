@@ -31,7 +31,8 @@ std::unique_ptr<Minimizer> make_minimizer(Method method, double tolerance, int m
     }
     case Method::Auto: {
       std::vector<std::unique_ptr<Minimizer>> stages;
-      stages.push_back(make_minimizer(Method::Newton, tolerance, max_iterations));
+      stages.push_back(make_minimizer(Method::Newton, tolerance,
+                                      std::min(max_iterations, kMaxAutoNewtonSteps)));
       stages.push_back(make_minimizer(Method::Lbfgs, tolerance, max_iterations));
       return std::make_unique<FallbackMinimizer>(std::move(stages),
                                                  std::vector<std::string>{"newton", "lbfgs"});

@@ -1,6 +1,7 @@
 #include "ets/solve/newton.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "ets/solve/sparse_cholesky.h"
@@ -92,40 +93,54 @@ MinimizerSummary NewtonMinimizer::minimize(Objective& objective, Eigen::VectorXd
     if (!objective.hessian(x, H)) return finish(Termination::Failed, "no Hessian at the current point");
     H = with_isolated_diagonal(H);
     double shift = 0.0;
-    if (!cholesky.factorize(H, kShiftStart * mean_abs_diagonal(H), shift))
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool factorised = cholesky.factorize(H, kShiftStart * mean_abs_diagonal(H), shift);
+    Eigen::VectorXd p = factorised ? Eigen::VectorXd(cholesky.solve(-g)) : Eigen::VectorXd();
+    out.factorization_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!factorised)
       return finish(Termination::Failed, "the shifted Hessian did not factorise" + counts());
     largest_shift = std::max(largest_shift, shift);
-    Eigen::VectorXd p = cholesky.solve(-g);
     if (!p.allFinite()) return finish(Termination::Failed, "non-finite Newton step" + counts());
     const double longest = p.cwiseAbs().maxCoeff();
     if (longest > options_.max_step) p *= options_.max_step / longest;
-    const double slope = g.dot(p);
-    if (!(slope < 0.0)) p = -g, p *= std::min(1.0, options_.max_step / g.cwiseAbs().maxCoeff());
-    const double descent = g.dot(p);
+    // Steepest descent, capped like the Newton step: the direction when the Newton step is
+    // not a descent direction, and the second try when its line search fails (a point next to
+    // the edge of the valid region, where the model's step leaves it at every length).
+    Eigen::VectorXd steepest = -g;
+    steepest *= std::min(1.0, options_.max_step / g.cwiseAbs().maxCoeff());
+    if (!(g.dot(p) < 0.0)) p = steepest;
 
-    double alpha = 1.0;
     bool accepted = false;
-    for (int k = 0; k <= kMaxHalvings; ++k, alpha *= 0.5) {
-      const Eigen::VectorXd trial = x + alpha * p;
-      const Evaluation et = objective.evaluate(trial, g_trial);
-      ++out.evaluations;
-      if (!finite(et, g_trial)) continue;  // left the valid region: backtrack
-      const bool armijo = et.energy <= e.energy + options_.armijo * alpha * descent;
-      const bool roundoff = et.energy - e.energy <= kEnergyRoundoff * std::abs(e.energy) &&
-                            et.residual_ratio < e.residual_ratio;
-      if (armijo || roundoff) {
-        x = trial;
-        g.swap(g_trial);
-        e = et;
-        out.residual_history.push_back(e.residual_ratio);
-        accepted = true;
-        break;
+    for (int direction = 0; direction < 2 && !accepted; ++direction) {
+      if (direction == 1) {
+        if (p == steepest) break;
+        p = steepest;
+      }
+      const double descent = g.dot(p);
+      double alpha = 1.0;
+      for (int k = 0; k <= kMaxHalvings; ++k, alpha *= 0.5) {
+        const Eigen::VectorXd trial = x + alpha * p;
+        const Evaluation et = objective.evaluate(trial, g_trial);
+        ++out.evaluations;
+        if (!finite(et, g_trial)) continue;  // left the valid region: backtrack
+        const bool armijo = et.energy <= e.energy + options_.armijo * alpha * descent;
+        const bool roundoff = et.energy - e.energy <= kEnergyRoundoff * std::abs(e.energy) &&
+                              et.residual_ratio < e.residual_ratio;
+        if (armijo || roundoff) {
+          x = trial;
+          g.swap(g_trial);
+          e = et;
+          out.residual_history.push_back(e.residual_ratio);
+          accepted = true;
+          break;
+        }
       }
     }
     ++out.iterations;
     if (!accepted)
       return finish(Termination::Stalled, "line search failed after " + str(kMaxHalvings) +
-                                              " halvings, residual ratio " + str(e.residual_ratio) +
+                                              " halvings (Newton and steepest descent), residual ratio " + str(e.residual_ratio) +
                                               counts());
   }
 }

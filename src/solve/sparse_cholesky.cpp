@@ -1,13 +1,18 @@
 #include "ets/solve/sparse_cholesky.h"
 
-#include <cmath>
+#include <algorithm>
 
 #include <Eigen/CholmodSupport>
 
 namespace ets {
 
 struct SparseCholesky::Impl {
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
+  // Simplicial LLᵀ, chosen by measurement over the supernodal factorisation the issue names:
+  // on 200 granules (600 variables, 21k entries, a new pattern at most Newton steps where
+  // the punch meets the loose bed; Debian's reference BLAS), 8 increments of Newton spent 46 s
+  // in supernodal factorisations, 26 s with CHOLMOD's automatic choice and 10 s simplicial
+  // (docs/numerics.md). Beds of 10^4 granules and more are issue 4's to measure.
+  Eigen::CholmodSimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
 };
 
 SparseCholesky::SparseCholesky() : impl_(std::make_unique<Impl>()) {
@@ -31,9 +36,13 @@ bool SparseCholesky::factorize(const Eigen::SparseMatrix<double>& A, double firs
   for (int k = 0; k <= kMaxShifts; ++k) {
     impl_->llt.setShift(shift);
     impl_->llt.factorize(lower);
-    if (impl_->llt.info() == Eigen::Success) return true;
-    shift = first_shift * std::pow(10.0, k);
+    if (impl_->llt.info() == Eigen::Success) {
+      last_shift_ = shift;
+      return true;
+    }
+    shift = shift > 0.0 ? 10.0 * shift : std::max(first_shift, 0.1 * last_shift_);
   }
+  last_shift_ = 0.0;
   return false;
 }
 

@@ -11,6 +11,7 @@
 #include "ets/solve/newton.h"
 #include "ets/solve/sparse_cholesky.h"
 #include "../support/test_objectives.h"
+#include "../support/convergence.h"
 #include "../support/scenes.h"
 
 namespace {
@@ -91,6 +92,11 @@ TEST_CASE("CHOLMOD factorises a shifted indefinite matrix and reuses its analysi
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(6, 1.0, 2.0);
   const Eigen::VectorXd y = c.solve(b);
   CHECK(((d + shift * Eigen::MatrixXd::Identity(6, 6)) * y - b).norm() <= 1e-12 * b.norm());
+  const double first = shift;
+  d(2, 2) = -2.5;  // still indefinite: the next search starts at a tenth of the last shift
+  REQUIRE(c.factorize(sparse(d), 1e-3, shift));
+  CHECK(shift > 2.5);
+  CHECK(shift <= first);
   d(2, 2) = 4.0;  // same pattern, now positive definite: no shift, no new analysis
   REQUIRE(c.factorize(sparse(d), 1e-3, shift));
   CHECK(shift == 0.0);
@@ -158,9 +164,7 @@ TEST_CASE("Newton converges quadratically on the Hessian of a compressed bed", "
   INFO("residual sequence: " << sequence.str());
   REQUIRE(h.size() >= 3);
   CHECK(h.back() <= 1e-12);
-  // Quadratic: r_{k+1} <= C r_k² over the last two steps, with C = 100 (the residual is a ratio
-  // of O(1) forces; a linear rate would need r_{k+1}/r_k fixed, which this forbids at 1e-12).
-  const std::size_t n = h.size();
-  CHECK(h[n - 1] <= 100.0 * h[n - 2] * h[n - 2]);
-  CHECK(h[n - 2] < h[n - 3]);
+  // Quadratic: r_{k+1} <= C r_k² over the last two steps above roundoff, with C = 100 (the
+  // residual is a ratio of O(1) forces; a linear rate would need r_{k+1}/r_k fixed).
+  CHECK(ets::test::quadratic_tail(h, 100.0));
 }

@@ -1,6 +1,8 @@
 #pragma once
-// curve.png from curve.csv, drawn by gnuplot. A missing plot never fails a run.
+// The plots, drawn by gnuplot: curve.png of a run and work_precision.png of the benchmark. A
+// missing plot never fails a run.
 #include <string>
+#include <vector>
 
 namespace ets {
 
@@ -12,5 +14,11 @@ namespace ets {
 /// is not installed or fails; never throws.
 bool plot_curve(const std::string& curve_csv_path, const std::string& png_path,
                 std::string* error);
+
+/// work_precision.png from work_precision.csv (columns method, stagger, seconds, error found by
+/// header name): wall time against error, log-log, one series per method and stagger (filled
+/// points: converged stagger). Same failure behaviour as plot_curve.
+bool plot_work_precision(const std::string& csv_path, const std::vector<std::string>& methods,
+                         const std::string& png_path, std::string* error);
 
 }  // namespace ets

@@ -20,13 +20,15 @@ struct RunSummary {
   int polished_passes = 0;       ///< L-BFGS passes that FIRE finished
   int fallback_passes = 0;       ///< passes where `auto` fell back from Newton to L-BFGS
   int particles = 0;
-  std::string method;            ///< "fire" | "lbfgs"
+  std::string method;            ///< "fire" | "lbfgs" | "newton" | "auto"
   double tolerance = 0.0;        ///< residual ratio
   std::string stagger;           ///< "converged" | "lagged"
+  int evaluations = 0;           ///< potential evaluations of every attempt
+  int hessians = 0;              ///< Hessians formed (Newton)
   struct Seconds {
     double total = 0.0, fill = 0.0, tessellation = 0.0, geometry = 0.0, minimisation = 0.0,
-           output = 0.0;
-  } seconds;                     ///< wall time by stage, s
+           factorization = 0.0, output = 0.0;
+  } seconds;                     ///< wall time by stage, s (factorization: part of minimisation)
   std::string case_path;         ///< the case file as given
   std::string case_text;         ///< its effective text (CaseSpec::text)
 };

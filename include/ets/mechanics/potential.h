@@ -2,6 +2,7 @@
 // The incremental potential Π(x) = −Σ_i P̄_i·vol(Ω_i(x)) with P̄ and R frozen, its exact
 // gradient (the contact forces of ets-model.md §6), the punch and wall forces, and the
 // residual ratio of §7. SI units: m, N, J, Pa.
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -49,9 +50,16 @@ struct PotentialData {
   double force_floor = 0.0;
 };
 
-/// The force floor of a bed: kForceFloor·H̄·R̄0², the force on a contact of area 1e-6 R̄0²
-/// (numerics.md: a tolerance times the floor must stay above the roundoff of grazing contacts).
+/// The force floor of a bed, in units of H̄·R̄0²: at least kForceFloor (the force on a contact of
+/// area 1e-6 R̄0²), and at least kForceRoundoff / tolerance, so that half the tolerance (what a
+/// pass solves to) times the floor stays ~10× above the roundoff of grazing contacts (~2πH̄R̄0·δ
+/// for positions rounded by δ ≈ 1e-16 × a bed of tens of R̄0, numerics.md): tolerances down to
+/// 1e-6 keep 1e-6; the reference tolerance 1e-11 of the work-precision bench has 0.1.
 inline constexpr double kForceFloor = 1e-6;
+inline constexpr double kForceRoundoff = 1e-12;
+inline double force_floor(double tolerance) {
+  return tolerance > 0.0 ? std::max(kForceFloor, kForceRoundoff / tolerance) : kForceFloor;
+}
 
 /// Π, forces and residual at x. Faces are assembled face by face (§6): each face of C_j shared
 /// with k adds −P̄_j S n + P̄_j S (c − x_j)/d to f_j and −P̄_j S (c − x_k)/d to f_k; a wall face

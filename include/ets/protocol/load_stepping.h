@@ -66,6 +66,9 @@ struct CompactionSummary {
   double seconds_tessellation = 0.0;
   double seconds_geometry = 0.0;      ///< in potential evaluations
   double seconds_minimisation = 0.0;  ///< in the minimisers, outside the evaluations
+  double seconds_factorization = 0.0; ///< Newton's factorisations and solves (in minimisation)
+  int evaluations = 0;                ///< potential evaluations of every attempt, rejected too
+  int hessians = 0;                   ///< Hessians formed (Newton)
 };
 
 /// Compacts `bed` in `container` from the bed's current positions. On return, bed, state and

@@ -49,6 +49,8 @@ struct MinimizerSummary {
   int fallbacks = 0;            ///< later minimisers a chain had to run (fallback.h)
   /// Newton: the residual ratio at the start and after every accepted step (others: empty).
   std::vector<double> residual_history;
+  /// Newton: wall time in the sparse factorisations and solves, s (others: 0).
+  double factorization_seconds = 0.0;
   bool converged() const { return termination == Termination::Converged; }
 };
 

@@ -1,6 +1,7 @@
 #pragma once
-// Adapter to CHOLMOD (supernodal Cholesky through Eigen's CholmodSupport); the only file that
-// sees cholmod.h. Factorises A + τI for a symmetric A, with the smallest shift τ of a growing
+// Adapter to CHOLMOD (simplicial Cholesky through Eigen's CholmodSupport: see the .cpp for the
+// measurement that chose it over supernodal); the only file that
+// sees cholmod.h. Factorises A + τI for a symmetric A, with the first shift τ of a growing
 // sequence that makes the factorisation succeed, and keeps the symbolic analysis while the
 // sparsity pattern of A does not change.
 #include <memory>
@@ -18,9 +19,11 @@ class SparseCholesky {
   SparseCholesky(const SparseCholesky&) = delete;
   SparseCholesky& operator=(const SparseCholesky&) = delete;
 
-  /// Factorises A + τI, τ = 0 first, then τ = `first_shift`·10^k (k = 0, 1, ..., up to
-  /// kMaxShifts tries). `first_shift` > 0 (the caller's scale of A). Returns false when even
-  /// the largest shift fails; `shift` holds the τ used.
+  /// Factorises A, or else A + τI with τ = τ_s·10^k, k = 0, 1, ... (up to kMaxShifts tries):
+  /// τ_s = `first_shift` (> 0, the caller's scale of A), or a tenth of the last call's shift
+  /// when that was larger, so that a run of indefinite matrices (Newton steps in a buckling
+  /// bed) costs about three tries each instead of climbing from `first_shift` every time.
+  /// Returns false when even the largest shift fails; `shift` holds the τ used.
   bool factorize(const Eigen::SparseMatrix<double>& A, double first_shift, double& shift);
   /// Solves (A + τI) y = b with the last successful factorisation.
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
@@ -33,6 +36,7 @@ class SparseCholesky {
   std::unique_ptr<Impl> impl_;
   std::vector<int> outer_, inner_;  // the pattern of the last analysis
   int analyses_ = 0;
+  double last_shift_ = 0.0;
 };
 
 }  // namespace ets
