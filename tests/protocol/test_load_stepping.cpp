@@ -173,7 +173,11 @@ TEST_CASE("adaptive increments grow on easy steps and end exactly at the target"
   const auto a = run(adaptive), f = run(fixed);
   CHECK(a.size() < f.size());  // the lattice converges in a few passes: the step grows
   CHECK(a.back().solid_fraction == Approx(0.8).epsilon(1e-12));
-  CHECK(test::rel_diff(a.back().upper_punch_pressure, f.back().upper_punch_pressure) <= 1e-4);
+  // The work-precision bench on the lattice (tests/app/test_work_precision.cpp, numerics.md)
+  // puts a converged stagger at tolerance 1e-6 within 100 × the tolerance of its reference
+  // whatever the step (5 or 10 increments alike): the error that predicts for any step size.
+  CHECK(test::rel_diff(a.back().upper_punch_pressure, f.back().upper_punch_pressure) <=
+        100.0 * fixed.tolerance);
   for (std::size_t k = 1; k < a.size(); ++k) {  // each step at most max_step in D
     CHECK(a[k].solid_fraction > a[k - 1].solid_fraction);
     CHECK(a[k].solid_fraction - a[k - 1].solid_fraction <= adaptive.max_step + 1e-12);
