@@ -127,6 +127,15 @@ class StaggerAcceleration {
     const Eigen::VectorXd s = pack(frozen), g = pack(updated);
     const Eigen::VectorXd f = g - s;
     if (!history_f_.empty() && history_f_.back().size() != f.size()) reset();
+    // Safeguard: when the last accelerated state made the change grow, the secant model is
+    // wrong (contacts changed, a cell filled): restart from the plain update.
+    if (last_f_.size() == f.size() && f.lpNorm<Eigen::Infinity>() > last_f_.lpNorm<Eigen::Infinity>()) {
+      reset();
+      last_f_ = f;
+      last_g_ = g;
+      limit(frozen, updated);
+      return;
+    }
     if (last_f_.size() == f.size()) {
       history_f_.push_back(f - last_f_);
       history_g_.push_back(g - last_g_);
@@ -149,7 +158,7 @@ class StaggerAcceleration {
     }
     const Eigen::VectorXd gamma = dF.colPivHouseholderQr().solve(f);
     const Eigen::VectorXd next = g - dG * gamma;
-    if (!next.allFinite() || (next.array() <= 0.0).any()) {  // keep R, P > 0: plain update
+    if (!next.allFinite()) {  // plain update
       reset();
       limit(frozen, updated);
       return;
@@ -162,20 +171,22 @@ class StaggerAcceleration {
   static constexpr int kDepth = 6;  // secant pairs kept
   static constexpr double kMaxStep = 0.02;  // relative change of R, P̄ per pass
 
+  // The variables are log R and log P̄: a difference is a relative change, as in the stagger
+  // test, so that R (m) and P̄ (Pa) weigh alike in the least squares, and R, P̄ stay > 0.
   static Eigen::VectorXd pack(const ParticleState& st) {
     const int n = st.size();
     Eigen::VectorXd v(2 * n);
     for (int i = 0; i < n; ++i) {
-      v[i] = st.R[i];
-      v[n + i] = st.P[i];
+      v[i] = std::log(st.R[i]);
+      v[n + i] = std::log(st.P[i]);
     }
     return v;
   }
   void unpack(const Eigen::VectorXd& v, ParticleState& st) const {
     const int n = st.size();
     for (int i = 0; i < n; ++i) {
-      st.R[i] = v[i];
-      st.P[i] = v[n + i];
+      st.R[i] = std::exp(v[i]);
+      st.P[i] = std::exp(v[n + i]);
     }
   }
   // Caps each particle's relative change of R and P̄ in one pass, so that a particle whose
@@ -274,13 +285,17 @@ class IncrementSolver {
         a.ok = true;
         return a;
       }
-      if (up.change < best_change) {
-        best_change = up.change;
+      // Progress is judged on the volume change: near filling R jitters by orders of magnitude
+      // more than the volume it stands for (numerics.md), and a stagger whose residual is still
+      // falling must not be cut back for that.
+      if (up.volume_change < best_change) {
+        best_change = up.volume_change;
         best_pass = pass;
       }
       if (pass >= options_.max_passes || pass - best_pass >= kStagnantPasses) {
         a.message = "stagger did not converge in " + std::to_string(pass) +
-                    " passes: change " + fmt(up.change) + " (best " + fmt(best_change) +
+                    " passes: change " + fmt(up.change) + ", volume change " +
+                    fmt(up.volume_change) + " (best " + fmt(best_change) +
                     " in pass " + std::to_string(best_pass) + "), residual ratio " +
                     fmt(r.residual_ratio);
         return a;

@@ -83,16 +83,20 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
 
     out.change = std::max({out.change, relative_change(state.P[i], P),
                            relative_change(state.R[i], radius.R)});
+    const ClippedBall ball = radius.filled ? ClippedBall{} : clip_ball(radius.R, planes);
+    const double free_area = radius.filled ? 0.0 : ball.free_area;
+    out.volume_change = std::max({out.volume_change, relative_change(state.P[i], P),
+                                  free_area * std::abs(radius.R - state.R[i]) / Vt});
     state.V[i] = V;
     state.P[i] = P;
     state.Vpl[i] = Vpl;
     state.R[i] = radius.R;
     state.filled[i] = radius.filled;
     state.Vt[i] = Vt;
-    state.feedback[i] = radius.filled ? 0.0 : volume_feedback(clip_ball(radius.R, planes), radius.R, Vt);
+    state.feedback[i] = radius.filled ? 0.0 : volume_feedback(ball, radius.R, Vt);
   }
   out.seconds_radius = seconds_since(t0);
-  if (first) out.change = std::numeric_limits<double>::infinity();
+  if (first) out.change = out.volume_change = std::numeric_limits<double>::infinity();
   return out;
 }
 

@@ -14,6 +14,10 @@ struct StateUpdateSummary {
   bool ok = true;
   std::string message;        ///< why not ok (an empty cell: V <= 0 is an error, §2)
   double change = 0.0;        ///< max_i of the relative changes of P̄_i and R_i
+  /// max_i of the relative change of P̄_i and of A_free,i·|ΔR_i|/Vt_i, the change of R as the
+  /// volume the ball gains or loses (0 for a filled cell). Well conditioned near filling, where
+  /// R is a cube root of the cell's excess over Vt and A_free → 0.
+  double volume_change = 0.0;
   double seconds_tessellation = 0.0;
   double seconds_radius = 0.0;
 };
