@@ -61,7 +61,7 @@ TEST_CASE("Newton on the demo bed reaches 1e-10 with a quadratic tail", "[newton
   const std::vector<double>& h = s.residual_history;
   REQUIRE(h.size() >= 4);
   CHECK(h.front() >= 1e-3);  // the moved punch left the bed far out of balance
-  // Quadratic tail: the last two steps above roundoff square the ratio up to C = 100, the
+  // Quadratic tail: the last two steps above kQuadraticFloor square the ratio up to C = 100, the
   // spread of contact stiffnesses over the mean.
   CHECK(ets::test::quadratic_tail(h, 100.0));
   fs::remove_all(dir);

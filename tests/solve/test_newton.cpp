@@ -164,7 +164,7 @@ TEST_CASE("Newton converges quadratically on the Hessian of a compressed bed", "
   INFO("residual sequence: " << sequence.str());
   REQUIRE(h.size() >= 3);
   CHECK(h.back() <= 1e-12);
-  // Quadratic: r_{k+1} <= C r_k² over the last two steps above roundoff, with C = 100 (the
+  // Quadratic: r_{k+1} <= C r_k² over the last two steps above kQuadraticFloor, with C = 100 (the
   // residual is a ratio of O(1) forces; a linear rate would need r_{k+1}/r_k fixed).
   CHECK(ets::test::quadratic_tail(h, 100.0));
 }
