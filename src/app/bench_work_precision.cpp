@@ -9,12 +9,11 @@
 #include <sstream>
 
 #include "ets/app/run_case.h"
+#include "ets/app/shared_bed.h"
 #include "ets/app/work_precision.h"
 #include "ets/error.h"
 #include "ets/io/case_file.h"
 #include "ets/io/plot.h"
-#include "ets/protocol/initial_bed.h"
-#include "ets/protocol/state_update.h"
 
 namespace ets {
 namespace {
@@ -113,18 +112,11 @@ WorkPrecisionReport run_work_precision(const WorkPrecisionOptions& o, std::ostre
   // One bed for every run: fill (or read) it once and hand it to each run as a particle file.
   const fs::path root(o.out_dir), runs = root / "runs";
   fs::create_directories(runs);
-  const InitialBed initial = make_initial_bed(base);
-  ParticleState state;
-  std::vector<double> Vpl(initial.bed.size());
-  for (int i = 0; i < initial.bed.size(); ++i) Vpl[i] = initial_volume(initial.bed.R0[i]);
-  const StateUpdateSummary up = update_state(initial.bed, initial.container, base.material, Vpl, state);
-  if (!up.ok) throw std::runtime_error("the initial bed has no valid state: " + up.message);
-  write_file_atomic((root / "bed.csv").string(), particles_csv(initial.bed, state));
-  const fs::path bed_case = root / "bed.toml";
-  const std::string bed_text = final_case_text(base, initial.container, "bed.csv");
-  write_file_atomic(bed_case.string(), bed_text);
-  out << "work-precision: " << o.case_path << ", " << initial.bed.size() << " granules";
-  if (initial.fill) out << " (filled and settled in " << num(initial.fill->seconds) << " s)";
+  const SharedBed bed = write_shared_bed(base, o.out_dir);
+  const std::string& bed_text = bed.case_text;
+  const fs::path bed_case(bed.case_path);
+  out << "work-precision: " << o.case_path << ", " << bed.particles << " granules";
+  if (bed.fill_seconds) out << " (filled and settled in " << num(*bed.fill_seconds) << " s)";
   out << "; bed in " << (root / "bed.csv").string() << "\n" << std::flush;
 
   WorkPrecisionReport report;

@@ -9,6 +9,8 @@
 #include "ets/app/bench_stability.h"
 #include "ets/app/bench_work_precision.h"
 #include "ets/app/run_case.h"
+#include "ets/app/scan.h"
+#include "ets/app/scan_merge.h"
 #include "ets/app/verify.h"
 #include "ets/error.h"
 #include "ets/io/case_file.h"
@@ -69,6 +71,21 @@ int run_cli(int argc, char** argv) {
   CLI::App* verify = app.add_subcommand("verify", "recompute a finished run and check its residual");
   verify->add_option("dir", dir, "the run's output directory")->required();
 
+  ScanOptions scan;
+  CLI::App* scan_cmd = app.add_subcommand("scan", "one compaction per grid point, on one bed, warm-started");
+  scan_cmd->add_option("case", scan.case_path, "case file (TOML)")->required();
+  scan_cmd->add_option("--grid", scan.grids, "section.key=v1,v2,... or lo:hi:count[:log] (repeatable; the first is the warm-start chain)")->required();
+  scan_cmd->add_option("--set", scan.sets, "override a case key: section.key=value (repeatable)");
+  scan_cmd->add_option("--shard", scan.shard, "i/n: run the warm-start chains c with c mod n = i (default 0/1)");
+  scan_cmd->add_option("--jobs", scan.jobs, "points run at once (default 0: every core)");
+  scan_cmd->add_option("--out", scan.out_dir, "folder for scan.csv, curves/, scan.png")->required();
+
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+  CLI::App* merge = app.add_subcommand("scan-merge", "join the shard folders of one scan");
+  merge->add_option("dirs", merge_dirs, "the shard folders")->required();
+  merge->add_option("--out", merge_out, "folder of the merged scan")->required();
+
   CLI::App* bench = app.add_subcommand("bench", "benchmarks that print figures (never timed tests)");
   bench->require_subcommand(1);
   StabilityOptions stability;
@@ -100,6 +117,12 @@ int run_cli(int argc, char** argv) {
   }
   try {
     if (*run) return run_command(case_path, out, sets);
+    if (*scan_cmd) {
+      const ScanReport r = run_scan(scan, std::cout);
+      std::printf("scan: %d of %zu points converged\n", r.converged, r.rows.size());
+      return r.converged == static_cast<int>(r.rows.size()) ? 0 : 1;
+    }
+    if (*merge) return merge_scans(merge_dirs, merge_out, std::cout) > 0 ? 0 : 1;
     if (*work) return run_work_precision(wp, std::cout).reference_status == "converged" ? 0 : 1;
     if (*bench) return run_stability(stability, std::cout).failures == 0 ? 0 : 1;
     return verify_command(dir);

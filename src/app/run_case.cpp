@@ -12,17 +12,17 @@
 namespace ets {
 namespace {
 
-// Writes the result files and one progress line per increment.
+// Keeps the rows, passes each increment on and writes one progress line per increment.
 class Observer : public IncrementObserver {
  public:
-  Observer(RunOutput& output, std::ostream& progress, int increments, int max_cutbacks,
+  Observer(std::vector<CurveRow>& rows, std::ostream& progress, int increments, int max_cutbacks,
            IncrementObserver* listener)
-      : output_(output), progress_(progress), increments_(increments),
+      : rows_(rows), progress_(progress), increments_(increments),
         max_cutbacks_(max_cutbacks), listener_(listener) {}
 
   void on_increment(const CurveRow& r, const Bed& bed, const ParticleState& state,
                     const Container& container) override {
-    output_.on_increment(r, bed, state, container);
+    rows_.push_back(r);
     if (listener_) listener_->on_increment(r, bed, state, container);
     char counter[32], line[200];
     if (increments_ > 0)  // adaptive runs (0) do not know their count in advance
@@ -45,7 +45,7 @@ class Observer : public IncrementObserver {
   }
 
  private:
-  RunOutput& output_;
+  std::vector<CurveRow>& rows_;
   std::ostream& progress_;
   int increments_, max_cutbacks_;
   IncrementObserver* listener_;
@@ -56,14 +56,29 @@ class Observer : public IncrementObserver {
 // state below the tolerance itself (see docs/numerics.md).
 constexpr double kSolveMargin = 0.5;
 
+// Hands each increment to the run's files and to the caller's listener.
+class Fanout : public IncrementObserver {
+ public:
+  Fanout(IncrementObserver& first, IncrementObserver* second) : first_(first), second_(second) {}
+  void on_increment(const CurveRow& r, const Bed& bed, const ParticleState& state,
+                    const Container& container) override {
+    first_.on_increment(r, bed, state, container);
+    if (second_) second_->on_increment(r, bed, state, container);
+  }
+
+ private:
+  IncrementObserver& first_;
+  IncrementObserver* second_;
+};
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace
 
-RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostream& progress,
-                    IncrementObserver* listener) {
+CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& progress,
+                        IncrementObserver* listener, const WarmStart* warm_start) {
   const auto t0 = std::chrono::steady_clock::now();
   LoadSteppingOptions options;
   options.control = spec.loading.control;
@@ -90,36 +105,29 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
                                            spec.solver.max_iterations)
                           : nullptr;
 
-  InitialBed initial = make_initial_bed(spec);
-  RunSummary summary;
-  if (initial.fill) {
-    summary.seconds.fill = initial.fill->seconds;
-    progress << "ets: filled " << initial.bed.size() << " granules, settled: "
-             << to_string(initial.fill->settle.termination) << ", residual ratio "
-             << initial.fill->settle.residual_ratio << ", " << initial.fill->seconds << " s\n";
-  }
-
-  RunOutput output(out_dir, spec);
-  Observer observer(output, progress, options.adaptive ? 0 : spec.loading.increments,
+  CaseResult result;
+  RunSummary& summary = result.summary;
+  if (initial.fill) summary.seconds.fill = initial.fill->seconds;
+  Observer observer(result.rows, progress, options.adaptive ? 0 : spec.loading.increments,
                     options.max_cutbacks, listener);
-  ParticleState state;
-  Container container = initial.container;
-  const CompactionSummary c = compact(initial.bed, container, state, spec.material, *minimizer,
-                                      options, observer, polish.get());
+  result.bed = std::move(initial.bed);
+  result.container = initial.container;
+  const CompactionSummary c = compact(result.bed, result.container, result.state, spec.material,
+                                      *minimizer, options, observer, polish.get(), warm_start);
 
   summary.status = c.completed ? "converged" : "stopped";
   const char* reached = spec.loading.control == Control::Force ? "reached the target pressure"
                                                                : "reached the target solid fraction";
   summary.message = c.completed ? reached : c.message;
-  summary.container = container;
+  summary.container = result.container;
   summary.material = spec.material;
-  summary.has_final = !output.rows().empty();
-  if (summary.has_final) summary.final = output.rows().back();
+  summary.has_final = !result.rows.empty();
+  if (summary.has_final) summary.final = result.rows.back();
   summary.increments_done = c.increments_done;
   summary.increments_rejected = c.increments_rejected;
   summary.polished_passes = c.polished_passes;
   summary.fallback_passes = c.fallback_passes;
-  summary.particles = initial.bed.size();
+  summary.particles = result.bed.size();
   summary.method = to_string(spec.solver.method);
   summary.tolerance = spec.solver.tolerance;
   summary.stagger = to_string(spec.solver.stagger);
@@ -129,12 +137,26 @@ RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostre
   summary.seconds.factorization = c.seconds_factorization;
   summary.evaluations = c.evaluations;
   summary.hessians = c.hessians;
-  summary.seconds.total = seconds_since(t0);
+  summary.warm_starts = c.warm_starts;
+  summary.seconds.total = seconds_since(t0) + summary.seconds.fill;
   summary.case_path = spec.path;
   summary.case_text = spec.text;
-  output.finish(summary, initial.bed, state, container);
-  summary.seconds.output = output.seconds();
-  return summary;
+  return result;
+}
+
+RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostream& progress,
+                    IncrementObserver* listener, const WarmStart* warm_start) {
+  InitialBed initial = make_initial_bed(spec);  // bad particle files fail before any output
+  if (initial.fill)
+    progress << "ets: filled " << initial.bed.size() << " granules, settled: "
+             << to_string(initial.fill->settle.termination) << ", residual ratio "
+             << initial.fill->settle.residual_ratio << ", " << initial.fill->seconds << " s\n";
+  RunOutput output(out_dir, spec);
+  Fanout both(output, listener);
+  CaseResult r = compact_case(spec, std::move(initial), progress, &both, warm_start);
+  output.finish(r.summary, r.bed, r.state, r.container);
+  r.summary.seconds.output = output.seconds();
+  return r.summary;
 }
 
 }  // namespace ets

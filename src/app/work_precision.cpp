@@ -1,5 +1,7 @@
 #include "ets/app/work_precision.h"
 
+#include "ets/app/curve_measures.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,24 +13,12 @@ double curve_error(const std::vector<CurveRow>& run, const std::vector<CurveRow>
   if (compared) *compared = 0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (reference.empty()) return nan;
-  std::vector<CurveRow> ref = reference;
-  std::stable_sort(ref.begin(), ref.end(), [](const CurveRow& a, const CurveRow& b) {
-    return a.solid_fraction < b.solid_fraction;
-  });
   const double floor = kErrorPressureFloor * reference.back().upper_punch_pressure;
   double worst = nan;
   for (const CurveRow& row : run) {
-    const double D = row.solid_fraction;
-    if (!(D >= ref.front().solid_fraction && D <= ref.back().solid_fraction)) continue;
-    const auto hi = std::lower_bound(ref.begin(), ref.end(), D, [](const CurveRow& r, double d) {
-      return r.solid_fraction < d;
-    });
-    double P_ref = hi->upper_punch_pressure;
-    if (hi != ref.begin() && hi->solid_fraction > D) {
-      const CurveRow& lo = *(hi - 1);
-      const double t = (D - lo.solid_fraction) / (hi->solid_fraction - lo.solid_fraction);
-      P_ref = lo.upper_punch_pressure + t * (hi->upper_punch_pressure - lo.upper_punch_pressure);
-    }
+    const std::optional<double> at = pressure_at(reference, row.solid_fraction);
+    if (!at) continue;
+    const double P_ref = *at;
     if (!(P_ref >= floor) || !(P_ref > 0.0)) continue;
     const double e = std::abs(row.upper_punch_pressure - P_ref) / P_ref;
     if (compared) ++*compared;

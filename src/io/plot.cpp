@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
@@ -203,6 +204,97 @@ bool plot_work_precision(const std::string& csv_path, const std::vector<std::str
       }
     gp << "\n";
     return run_gnuplot(gp.str(), "1000,650", png_path, error);
+  } catch (const std::exception& e) {
+    return fail(error, std::string("plot failed: ") + e.what());
+  }
+}
+
+namespace {
+
+/// The values of column `col` (1-based) of a csv, for the choice of log scale.
+std::vector<double> column_values(const std::string& path, int col) {
+  std::ifstream in(path);
+  std::string row;
+  std::getline(in, row);
+  std::vector<double> values;
+  while (std::getline(in, row)) {
+    std::stringstream ss(row);
+    std::string f;
+    for (int k = 1; std::getline(ss, f, ','); ++k)
+      if (k == col && !f.empty()) values.push_back(std::strtod(f.c_str(), nullptr));
+  }
+  return values;
+}
+
+bool wants_log(const std::vector<double>& v) {
+  if (v.empty()) return false;
+  double lo = v[0], hi = v[0];
+  for (double x : v) lo = std::min(lo, x), hi = std::max(hi, x);
+  return lo > 0.0 && hi >= 10.0 * lo;
+}
+
+}  // namespace
+
+bool plot_scan(const std::string& csv_path, const std::string& x_key, const std::string& y_key,
+               const std::string& value, const std::string& png_path, std::string* error) {
+  try {
+    std::vector<std::string> names = {x_key, value};
+    if (!y_key.empty()) names.push_back(y_key);
+    std::vector<int> col;
+    std::string why;
+    if (!find_columns(csv_path, names, col, why)) return fail(error, why);
+    const std::string x = "column(" + std::to_string(col[0]) + ")";
+    const std::string v = "(column(" + std::to_string(col[1]) + ")/1e6)";
+    const std::string data = gnuplot_quote(csv_path);
+    std::ostringstream gp;
+    gp << "set datafile separator ','\n"
+          "set datafile missing ''\n"
+          "set grid\n"
+       << "set termoption noenhanced\n"  // keys hold underscores
+       << "set title " << gnuplot_quote("scan: " + value) << "\n"
+       << "set xlabel " << gnuplot_quote(x_key) << "\n";
+    if (wants_log(column_values(csv_path, col[0]))) gp << "set logscale x\n";
+    if (y_key.empty()) {
+      gp << "set ylabel " << gnuplot_quote(value + " (MPa)") << "\n"
+         << "unset key\n"
+         << "plot " << data << " skip 1 using (" << x << "):" << v << " with linespoints pt 7\n";
+    } else {
+      const std::string y = "column(" + std::to_string(col[2]) + ")";
+      if (wants_log(column_values(csv_path, col[2]))) gp << "set logscale y\n";
+      gp << "set ylabel " << gnuplot_quote(y_key) << "\n"
+         << "set cblabel " << gnuplot_quote(value + " (MPa)") << "\n"
+         << "set palette rgbformulae 33,13,10\n"
+         << "unset key\n"
+         << "set offsets graph 0.08, graph 0.08, graph 0.08, graph 0.08\n"
+         << "plot " << data << " skip 1 using (" << x << "):(" << y << "):" << v
+         << " with points pt 5 ps 5 lc palette\n";
+    }
+    return run_gnuplot(gp.str(), "900,650", png_path, error);
+  } catch (const std::exception& e) {
+    return fail(error, std::string("plot failed: ") + e.what());
+  }
+}
+
+bool plot_fit(const std::string& data_csv, const std::string& curve_csv_path,
+              const std::string& png_path, std::string* error) {
+  try {
+    std::vector<int> dcol, ccol;
+    std::string why;
+    if (!find_columns(data_csv, {"solid_fraction", "pressure"}, dcol, why)) return fail(error, why);
+    if (!find_columns(curve_csv_path, {"solid_fraction", "upper_punch_pressure"}, ccol, why))
+      return fail(error, why);
+    std::ostringstream gp;
+    gp << "set datafile separator ','\n"
+          "set grid\n"
+          "set key top left\n"
+          "set xlabel 'solid fraction D'\n"
+          "set ylabel 'upper punch pressure (MPa)'\n"
+          "set title 'Fit'\n"
+       << "plot " << gnuplot_quote(data_csv) << " skip 1 using " << dcol[0] << ":(column("
+       << dcol[1] << ")/1e6) with points pt 7 title 'measured', \\\n     "
+       << gnuplot_quote(curve_csv_path) << " skip 1 using " << ccol[0] << ":(column(" << ccol[1]
+       << ")/1e6) with lines lw 2 title 'fitted'\n";
+    return run_gnuplot(gp.str(), "900,600", png_path, error);
   } catch (const std::exception& e) {
     return fail(error, std::string("plot failed: ") + e.what());
   }

@@ -48,11 +48,12 @@ void append(std::string& out, const char* format, double v) {
 
 }  // namespace
 
-std::string curve_csv(const std::vector<CurveRow>& rows) {
+std::string curve_csv(const std::vector<CurveRow>& rows, bool with_seconds) {
   std::string out =
       "increment,punch_position,solid_fraction,granule_fraction,upper_punch_pressure,"
       "lower_punch_pressure,die_wall_pressure,residual_ratio,solve_residual_ratio,"
-      "stagger_change,passes,iterations,evaluations,seconds\n";
+      "stagger_change,passes,iterations,evaluations";
+  out += with_seconds ? ",seconds\n" : "\n";
   for (const CurveRow& r : rows) {
     out += std::to_string(r.increment);
     for (double v : {r.punch_position, r.solid_fraction, r.granule_fraction,
@@ -62,8 +63,11 @@ std::string curve_csv(const std::vector<CurveRow>& rows) {
       append(out, "%.12g", v);
     }
     out += ',' + std::to_string(r.passes) + ',' + std::to_string(r.iterations) + ',' +
-           std::to_string(r.evaluations) + ',';
-    append(out, "%.12g", r.seconds);
+           std::to_string(r.evaluations);
+    if (with_seconds) {
+      out += ',';
+      append(out, "%.12g", r.seconds);
+    }
     out += '\n';
   }
   return out;

@@ -12,6 +12,7 @@
 #include "ets/mechanics/equilibrium_objective.h"
 #include "ets/mechanics/potential.h"
 #include "ets/protocol/state_update.h"
+#include "ets/protocol/warm_start.h"
 
 namespace ets {
 namespace {
@@ -430,7 +431,7 @@ void LoadSteppingOptions::validate() const {
 CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
                           const Material& material, const Minimizer& minimizer,
                           const LoadSteppingOptions& options, IncrementObserver& observer,
-                          const Minimizer* polish) {
+                          const Minimizer* polish, const WarmStart* warm_start) {
   options.validate();
   CompactionSummary summary;
   Totals totals;
@@ -507,12 +508,15 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       const Bed saved_bed = bed;
       const ParticleState saved_state = state;
       const Container saved_container = container;
-      // A loaded bed deforms smoothly: extrapolate the last two converged increments, or map
+      // Another run's state at the same walls, when given, is the start (warm_start.h). Else a
+      // loaded bed deforms smoothly: extrapolate the last two converged increments, or map
       // affinely to the new walls when there is no such pair yet. A loose one does not (only
       // what the walls touch moves), and any guess would overlap every resting contact.
-      const bool extrapolated =
-          loaded && options.extrapolate && predictor.extrapolate(lambda_try - lambda, bed.x, next, force);
-      if (loaded && !extrapolated && !force) predict(bed.x, container, next);
+      const bool warm = warm_start && !force && warm_start->start(next, bed.x);
+      if (warm) ++summary.warm_starts;
+      const bool extrapolated = !warm && loaded && options.extrapolate &&
+                                predictor.extrapolate(lambda_try - lambda, bed.x, next, force);
+      if (loaded && !warm && !extrapolated && !force) predict(bed.x, container, next);
       a = solver.solve(bed, next, state, Vpl_committed, loaded, punch_force);
       totals_row.passes += a.row.passes;
       totals_row.iterations += a.row.iterations;

@@ -1,6 +1,6 @@
 #pragma once
-// The plots, drawn by gnuplot: curve.png of a run and work_precision.png of the benchmark. A
-// missing plot never fails a run.
+// The plots, drawn by gnuplot: curve.png of a run, work_precision.png of the benchmark, scan.png
+// and fit.png. A missing plot never fails a run.
 #include <string>
 #include <vector>
 
@@ -20,5 +20,18 @@ bool plot_curve(const std::string& curve_csv_path, const std::string& png_path,
 /// points: converged stagger). Same failure behaviour as plot_curve.
 bool plot_work_precision(const std::string& csv_path, const std::vector<std::string>& methods,
                          const std::string& png_path, std::string* error);
+
+/// scan.png from scan.csv: the column `value` (MPa on the plot; it holds Pa) over the columns
+/// `x_key` and, when `y_key` is not empty, `y_key`: a heat map of filled squares coloured by
+/// value, or with one key a line. An axis whose values are positive and span a factor ≥ 10 is
+/// drawn in log scale. Rows with an empty value are left out. Same failure behaviour as
+/// plot_curve.
+bool plot_scan(const std::string& csv_path, const std::string& x_key, const std::string& y_key,
+               const std::string& value, const std::string& png_path, std::string* error);
+
+/// fit.png: the measured points (`data_csv`: columns solid_fraction, pressure) and the fitted
+/// curve (`curve_csv_path`: a curve.csv), upper punch pressure (MPa) against solid fraction.
+bool plot_fit(const std::string& data_csv, const std::string& curve_csv_path,
+              const std::string& png_path, std::string* error);
 
 }  // namespace ets

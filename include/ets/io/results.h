@@ -32,7 +32,9 @@ struct CurveRow {
 /// Writes `path` atomically (temporary file + rename). Throws std::runtime_error on I/O failure.
 void write_file_atomic(const std::string& path, const std::string& content);
 
-std::string curve_csv(const std::vector<CurveRow>& rows);
+/// curve.csv; without the seconds column when !with_seconds (scans: their files are the same
+/// bytes on every machine).
+std::string curve_csv(const std::vector<CurveRow>& rows, bool with_seconds = true);
 /// particles.csv: id,x,y,z,R0,R,V_cell,P,V_pl,filled.
 std::string particles_csv(const Bed& bed, const ParticleState& state);
 

@@ -69,15 +69,20 @@ struct CompactionSummary {
   double seconds_factorization = 0.0; ///< Newton's factorisations and solves (in minimisation)
   int evaluations = 0;                ///< potential evaluations of every attempt, rejected too
   int hessians = 0;                   ///< Hessians formed (Newton)
+  int warm_starts = 0;                ///< attempts started from the WarmStart's state
 };
+
+class WarmStart;
 
 /// Compacts `bed` in `container` from the bed's current positions. On return, bed, state and
 /// container hold the last converged increment. `polish`, when given, finishes a pass that
 /// `minimizer` leaves unconverged (FIRE after L-BFGS). Throws InputError when the target
 /// solid fraction is not above the initial one (the bed's D and the target are named).
+/// `warm_start`, when given, supplies the start of each attempt under displacement control
+/// whose walls it knows (warm_start.h); the others start from the predictor as usual.
 CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
                           const Material& material, const Minimizer& minimizer,
                           const LoadSteppingOptions& options, IncrementObserver& observer,
-                          const Minimizer* polish = nullptr);
+                          const Minimizer* polish = nullptr, const WarmStart* warm_start = nullptr);
 
 }  // namespace ets
