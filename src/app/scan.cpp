@@ -134,7 +134,8 @@ ScanReport run_scan(const ScanOptions& o, std::ostream& out) {
         const ScanPoint& p = mine[c][k];
         RecordedPath record;
         std::vector<CurveRow> rows;
-        ScanRow row = run_point(bed, point_overrides(o.sets, axes, p), p, k ? &parent : nullptr,
+        // bed.toml already holds the --set values: a point overrides its grid keys only.
+        ScanRow row = run_point(bed, point_overrides({}, axes, p), p, k ? &parent : nullptr,
                                 record, root, rows);
         const fs::path curve_dir = root / "curves" / point_name(p.index);
         fs::create_directories(curve_dir);
