@@ -11,6 +11,7 @@
 #include "ets/app/run_case.h"
 #include "ets/app/scan.h"
 #include "ets/app/scan_merge.h"
+#include "ets/app/sensitivity.h"
 #include "ets/app/verify.h"
 #include "ets/error.h"
 #include "ets/io/case_file.h"
@@ -86,6 +87,15 @@ int run_cli(int argc, char** argv) {
   merge->add_option("dirs", merge_dirs, "the shard folders")->required();
   merge->add_option("--out", merge_out, "folder of the merged scan")->required();
 
+  SensitivityOptions sens;
+  CLI::App* sens_cmd = app.add_subcommand("sensitivity", "path sensitivities dP/dθ of the punch pressure");
+  sens_cmd->add_option("case", sens.case_path, "case file (TOML)")->required();
+  sens_cmd->add_option("--params", sens.params, "hardness,bulk_modulus[,alpha,beta,porosity]")->delimiter(',')->required();
+  sens_cmd->add_option("--set", sens.sets, "override a case key: section.key=value (repeatable)");
+  sens_cmd->add_option("--epsilon", sens.epsilon, "relative step of θ (default 1e-3)");
+  sens_cmd->add_option("--jobs", sens.jobs, "perturbed paths run at once (default 0: every core)");
+  sens_cmd->add_option("--out", sens.out_dir, "folder for sensitivity.csv")->required();
+
   CLI::App* bench = app.add_subcommand("bench", "benchmarks that print figures (never timed tests)");
   bench->require_subcommand(1);
   StabilityOptions stability;
@@ -122,6 +132,7 @@ int run_cli(int argc, char** argv) {
       std::printf("scan: %d of %zu points converged\n", r.converged, r.rows.size());
       return r.converged == static_cast<int>(r.rows.size()) ? 0 : 1;
     }
+    if (*sens_cmd) return run_sensitivity(sens, std::cout).base_summary.status == "converged" ? 0 : 1;
     if (*merge) return merge_scans(merge_dirs, merge_out, std::cout) > 0 ? 0 : 1;
     if (*work) return run_work_precision(wp, std::cout).reference_status == "converged" ? 0 : 1;
     if (*bench) return run_stability(stability, std::cout).failures == 0 ? 0 : 1;

@@ -1,0 +1,122 @@
+#include "ets/app/path_sensitivity.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+#include <sstream>
+#include <thread>
+
+#include "ets/app/run_case.h"
+#include "ets/app/scan_grid.h"
+#include "ets/error.h"
+#include "ets/io/case_file.h"
+#include "ets/protocol/warm_start.h"
+
+namespace ets {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+const std::vector<std::string>& sensitivity_parameters() {
+  static const std::vector<std::string> names = {"hardness", "bulk_modulus", "alpha", "beta", "porosity"};
+  return names;
+}
+
+double material_parameter(const Material& m, const std::string& name) {
+  if (name == "hardness") return m.hardness;
+  if (name == "bulk_modulus") return m.bulk_modulus;
+  if (name == "alpha") return m.alpha;
+  if (name == "beta") return m.beta;
+  if (name == "porosity") return m.porosity;
+  throw InputError("--params", "--params", name, "one of hardness, bulk_modulus, alpha, beta, porosity");
+}
+
+PathSensitivity path_sensitivity(const SharedBed& bed, const std::vector<std::string>& overrides,
+                                 const std::vector<std::string>& names, double epsilon, int jobs,
+                                 std::ostream& progress, const WarmStart* base_start,
+                                 RecordedPath* base_record) {
+  PathSensitivity s;
+  s.names = names;
+  const CaseSpec base = parse_case(bed.case_text, bed.case_path, overrides);
+  // Every perturbed case is parsed (and so validated) before the base path runs.
+  std::vector<CaseSpec> cases;
+  for (const std::string& name : names) {
+    const double theta = material_parameter(base.material, name);
+    const double h = theta != 0.0 ? epsilon * std::abs(theta) : epsilon;
+    s.values.push_back(theta);
+    s.steps.push_back(h);
+    std::vector<std::string> o = overrides;
+    o.push_back("material." + name + "=" + toml_number(theta + h));
+    cases.push_back(parse_case(bed.case_text, bed.case_path, o));
+  }
+
+  auto t0 = std::chrono::steady_clock::now();
+  RecordedPath path;
+  {
+    CaseResult r = compact_case(base, make_initial_bed(base), progress, &path, base_start);
+    s.base = std::move(r.rows);
+    s.base_summary = r.summary;
+  }
+  s.seconds_base = seconds_since(t0);
+  if (base_record) *base_record = path;
+
+  t0 = std::chrono::steady_clock::now();
+  std::vector<std::vector<CurveRow>> rows(names.size());
+  s.perturbed.resize(names.size());
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    for (int j; (j = next++) < static_cast<int>(names.size());) {
+      std::ostringstream quiet;  // the base path printed the increments
+      CaseResult r = compact_case(cases[j], make_initial_bed(cases[j]), quiet, nullptr, &path);
+      rows[j] = std::move(r.rows);
+      s.perturbed[j] = r.summary;
+    }
+  };
+  std::vector<std::thread> threads;
+  const int n = std::max(1, std::min<int>(jobs, static_cast<int>(names.size())));
+  for (int t = 1; t < n; ++t) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  s.seconds_perturbed = seconds_since(t0);
+
+  // Rows at the same walls: the k-th reported increments of both paths, when their punch
+  // positions agree (a path that stopped early has fewer rows).
+  const double height = s.base.empty() ? 1.0 : std::abs(s.base.front().punch_position);
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    std::vector<std::optional<double>> d(s.base.size());
+    for (std::size_t k = 0; k < s.base.size() && k < rows[j].size(); ++k)
+      if (std::abs(rows[j][k].punch_position - s.base[k].punch_position) <= kWallMatch * height)
+        d[k] = (rows[j][k].upper_punch_pressure - s.base[k].upper_punch_pressure) / s.steps[j];
+    s.dP.push_back(std::move(d));
+    char line[200];
+    std::snprintf(line, sizeof line, "sensitivity: %s = %.6g + %.3g: %s, %d increments, %d "
+                  "evaluations (base %d), %d warm-started",
+                  names[j].c_str(), s.values[j], s.steps[j], s.perturbed[j].status.c_str(),
+                  s.perturbed[j].increments_done, s.perturbed[j].evaluations,
+                  s.base_summary.evaluations, s.perturbed[j].warm_starts);
+    progress << line << "\n" << std::flush;
+  }
+  return s;
+}
+
+std::optional<double> sensitivity_at(const PathSensitivity& s, int j, double D) {
+  const std::vector<CurveRow>& b = s.base;
+  if (b.size() == 1 && D == b[0].solid_fraction) return s.dP[j][0];
+  for (std::size_t k = 0; k + 1 < b.size(); ++k) {
+    const double D0 = b[k].solid_fraction, D1 = b[k + 1].solid_fraction;
+    if (!(D >= D0 && D <= D1)) continue;
+    if (!s.dP[j][k] || !s.dP[j][k + 1]) return std::nullopt;
+    const double t = D1 > D0 ? (D - D0) / (D1 - D0) : 0.0;
+    return *s.dP[j][k] + t * (*s.dP[j][k + 1] - *s.dP[j][k]);
+  }
+  return std::nullopt;
+}
+
+}  // namespace ets
