@@ -8,6 +8,7 @@
 
 #include "ets/app/bench_stability.h"
 #include "ets/app/bench_work_precision.h"
+#include "ets/app/fit.h"
 #include "ets/app/run_case.h"
 #include "ets/app/scan.h"
 #include "ets/app/scan_merge.h"
@@ -96,6 +97,18 @@ int run_cli(int argc, char** argv) {
   sens_cmd->add_option("--jobs", sens.jobs, "perturbed paths run at once (default 0: every core)");
   sens_cmd->add_option("--out", sens.out_dir, "folder for sensitivity.csv")->required();
 
+  FitOptions fit;
+  CLI::App* fit_cmd = app.add_subcommand("fit", "fit material parameters to a measured compression curve");
+  fit_cmd->add_option("case", fit.case_path, "case file (TOML); its values are the start")->required();
+  fit_cmd->add_option("--data", fit.data_path, "csv with columns solid_fraction,pressure (Pa)")->required();
+  fit_cmd->add_option("--params", fit.params, "hardness,bulk_modulus[,alpha,beta,porosity]")->delimiter(',')->required();
+  fit_cmd->add_option("--set", fit.sets, "override a case key: section.key=value (repeatable)");
+  fit_cmd->add_option("--method", fit.method, "lm (Levenberg–Marquardt, path sensitivities; default) or bobyqa (NLopt, derivative-free)");
+  fit_cmd->add_option("--max-runs", fit.max_runs, "simulations of the search (default 40)");
+  fit_cmd->add_option("--xtol", fit.xtol, "stop when a step moves the relative residuals by less than this (default 1e-3)");
+  fit_cmd->add_option("--jobs", fit.jobs, "perturbed paths of the Jacobian run at once (default 0: every core)");
+  fit_cmd->add_option("--out", fit.out_dir, "folder for fit.json, fit.png")->required();
+
   CLI::App* bench = app.add_subcommand("bench", "benchmarks that print figures (never timed tests)");
   bench->require_subcommand(1);
   StabilityOptions stability;
@@ -133,6 +146,7 @@ int run_cli(int argc, char** argv) {
       return r.converged == static_cast<int>(r.rows.size()) ? 0 : 1;
     }
     if (*sens_cmd) return run_sensitivity(sens, std::cout).base_summary.status == "converged" ? 0 : 1;
+    if (*fit_cmd) return run_fit(fit, std::cout).termination.rfind("failure", 0) == 0 ? 1 : 0;
     if (*merge) return merge_scans(merge_dirs, merge_out, std::cout) > 0 ? 0 : 1;
     if (*work) return run_work_precision(wp, std::cout).reference_status == "converged" ? 0 : 1;
     if (*bench) return run_stability(stability, std::cout).failures == 0 ? 0 : 1;
