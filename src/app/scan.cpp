@@ -166,7 +166,7 @@ ScanReport run_scan(const ScanOptions& o, std::ostream& out) {
             [](const ScanRow& a, const ScanRow& b) { return a.point < b.point; });
   std::string why;
   if (plot_scan((root / "scan.csv").string(), axes[0].key, axes.size() > 1 ? axes[1].key : "",
-                kScanPlotColumn, (root / "scan.png").string(), &why))
+                scan_plot_column(scan_csv(axes, report.rows)), (root / "scan.png").string(), &why))
     out << "wrote " << (root / "scan.csv").string() << " and scan.png\n";
   else
     out << "wrote " << (root / "scan.csv").string() << "; scan.png not drawn: " << why << "\n";

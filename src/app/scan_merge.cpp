@@ -130,7 +130,7 @@ int merge_scans(const std::vector<std::string>& dirs, const std::string& out_dir
   }
   std::string why;
   const bool drawn = !keys.empty() && plot_scan((root / "scan.csv").string(), keys[0],
-                                                keys.size() > 1 ? keys[1] : "", kScanPlotColumn,
+                                                keys.size() > 1 ? keys[1] : "", scan_plot_column(join(scan_header, scan_rows)),
                                                 (root / "scan.png").string(), &why);
   out << "scan-merge: " << dirs.size() << " shards, " << scan_rows.size() << " points into "
       << out_dir << (drawn ? " (scan.png drawn)" : "; scan.png not drawn: " + why) << "\n";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <sstream>
 
 #include "ets/app/curve_measures.h"
 #include "ets/io/json.h"
@@ -73,6 +74,32 @@ std::string scan_costs_csv(std::vector<ScanRow> rows) {
   std::string out = "point,seconds\n";
   for (const ScanRow& r : rows) out += std::to_string(r.point) + "," + num(r.seconds) + "\n";
   return out;
+}
+
+std::string scan_plot_column(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  // Plain split: the P_upper columns come before the quoted message, the only quoted field.
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::stringstream ss(l);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    return f;
+  };
+  const std::vector<std::string> header = split(line);
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(in, line)) rows.push_back(split(line));
+  std::string chosen;
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    if (header[c].rfind("P_upper_", 0) != 0) continue;
+    bool any = false;
+    for (const auto& r : rows) any = any || (c < r.size() && !r[c].empty());
+    if (!any) continue;
+    chosen = header[c];
+    if (chosen == kScanPlotColumn) break;
+  }
+  return chosen.empty() ? std::string(kScanPlotColumn) : chosen;
 }
 
 std::string scan_manifest(const std::string& case_path, const std::vector<std::string>& sets,

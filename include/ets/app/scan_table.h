@@ -13,8 +13,10 @@ namespace ets {
 
 /// The solid fractions at which scan.csv gives the upper punch pressure (columns P_upper_0.70 …).
 constexpr double kScanSolidFractions[] = {0.70, 0.75, 0.80, 0.85, 0.90};
-/// The column scan.png shows.
+/// The column scan.png shows: P_upper_0.85, or when no point reached D = 0.85, the highest of
+/// the P_upper_* columns that has a value (from scan.csv's text, so scan-merge chooses alike).
 constexpr const char* kScanPlotColumn = "P_upper_0.85";
+std::string scan_plot_column(const std::string& scan_csv_text);
 
 struct ScanRow {
   int point = 0;
