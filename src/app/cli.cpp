@@ -80,6 +80,8 @@ int run_cli(int argc, char** argv) {
   scan_cmd->add_option("--set", scan.sets, "override a case key: section.key=value (repeatable)");
   scan_cmd->add_option("--shard", scan.shard, "i/n: run the warm-start chains c with c mod n = i (default 0/1)");
   scan_cmd->add_option("--jobs", scan.jobs, "points run at once (default 0: every core)");
+  bool cold = false;
+  scan_cmd->add_flag("--cold", cold, "no warm starts (to measure what they save)");
   scan_cmd->add_option("--out", scan.out_dir, "folder for scan.csv, curves/, scan.png")->required();
 
   std::vector<std::string> merge_dirs;
@@ -141,6 +143,7 @@ int run_cli(int argc, char** argv) {
   try {
     if (*run) return run_command(case_path, out, sets);
     if (*scan_cmd) {
+      scan.warm_start = !cold;
       const ScanReport r = run_scan(scan, std::cout);
       std::printf("scan: %d of %zu points converged\n", r.converged, r.rows.size());
       return r.converged == static_cast<int>(r.rows.size()) ? 0 : 1;

@@ -116,7 +116,7 @@ ScanReport run_scan(const ScanOptions& o, std::ostream& out) {
   const int jobs = std::max(1, std::min<int>(static_cast<int>(mine.size()),
                                             o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency())));
   out << "scan: " << o.case_path << ", " << points.size() << " points in " << chains
-      << " warm-start chains along " << axes[0].key << "; shard " << o.shard << ": " << in_mine
+      << (o.warm_start ? " warm-start" : " (cold)") << " chains along " << axes[0].key << "; shard " << o.shard << ": " << in_mine
       << " points, " << jobs << " at once; " << bed.particles << " granules";
   if (bed.fill_seconds) out << " (filled in " << *bed.fill_seconds << " s)";
   out << "\n" << std::flush;
@@ -135,7 +135,7 @@ ScanReport run_scan(const ScanOptions& o, std::ostream& out) {
         RecordedPath record;
         std::vector<CurveRow> rows;
         // bed.toml already holds the --set values: a point overrides its grid keys only.
-        ScanRow row = run_point(bed, point_overrides({}, axes, p), p, k ? &parent : nullptr,
+        ScanRow row = run_point(bed, point_overrides({}, axes, p), p, k && o.warm_start ? &parent : nullptr,
                                 record, root, rows);
         const fs::path curve_dir = root / "curves" / point_name(p.index);
         fs::create_directories(curve_dir);

@@ -37,6 +37,8 @@ void measure_curve(const std::vector<CurveRow>& rows, ScanRow& row) {
   for (double D : kScanSolidFractions) row.pressure.push_back(pressure_at(rows, D));
   if (const auto h = heckel_fit(rows)) row.heckel_yield_pressure = h->yield_pressure;
   if (!rows.empty()) row.final = rows.back();
+  row.iterations = 0;
+  for (const CurveRow& r : rows) row.iterations += r.iterations;
 }
 
 std::string scan_csv(const std::vector<GridAxis>& axes, std::vector<ScanRow> rows) {
@@ -50,7 +52,7 @@ std::string scan_csv(const std::vector<GridAxis>& axes, std::vector<ScanRow> row
     out += name;
   }
   out += ",heckel_yield_pressure,final_solid_fraction,final_upper_punch_pressure,"
-         "final_die_wall_pressure,final_residual_ratio,increments,evaluations,warm_starts,message\n";
+         "final_die_wall_pressure,final_residual_ratio,increments,iterations,evaluations,warm_starts,message\n";
   for (const ScanRow& r : rows) {
     out += std::to_string(r.point);
     for (double v : r.values) out += "," + num(v);
@@ -63,7 +65,8 @@ std::string scan_csv(const std::vector<GridAxis>& axes, std::vector<ScanRow> row
              num(r.final->die_wall_pressure) + "," + num(r.final->residual_ratio);
     else
       out += ",,,,";
-    out += "," + std::to_string(r.increments) + "," + std::to_string(r.evaluations) + "," +
+    out += "," + std::to_string(r.increments) + "," + std::to_string(r.iterations) + "," +
+           std::to_string(r.evaluations) + "," +
            std::to_string(r.warm_starts) + "," + field(r.message) + "\n";
   }
   return out;

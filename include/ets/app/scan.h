@@ -17,6 +17,7 @@ struct ScanOptions {
   std::string shard = "0/1";       ///< --shard i/n
   std::string out_dir;             ///< --out, required
   int jobs = 0;                    ///< points run at once (0: the machine's cores)
+  bool warm_start = true;          ///< --cold: every point from the predictor alone (to measure)
   /// Throws InputError naming the option.
   void validate() const;
 };

@@ -27,6 +27,7 @@ struct ScanRow {
   std::optional<double> heckel_yield_pressure;  ///< Pa (curve_measures.h)
   std::optional<CurveRow> final;           ///< the last converged increment
   int increments = 0;
+  int iterations = 0;                      ///< minimiser iterations of the converged increments
   int evaluations = 0;                     ///< potential evaluations, every attempt
   int warm_starts = 0;                     ///< increments started from the chain's previous point
   double seconds = 0.0;                    ///< wall time (scan_costs.csv only)
@@ -37,7 +38,7 @@ void measure_curve(const std::vector<CurveRow>& rows, ScanRow& row);
 
 /// scan.csv: point, the axis keys, status, P_upper_0.70 … P_upper_0.90, heckel_yield_pressure,
 /// final_solid_fraction, final_upper_punch_pressure, final_die_wall_pressure,
-/// final_residual_ratio, increments, evaluations, warm_starts, message. Rows by point index;
+/// final_residual_ratio, increments, iterations, evaluations, warm_starts, message. Rows by point index;
 /// empty fields where a value is absent; numbers with 12 significant digits.
 std::string scan_csv(const std::vector<GridAxis>& axes, std::vector<ScanRow> rows);
 /// scan_costs.csv: point, seconds.
