@@ -18,6 +18,7 @@
 #include "ets/app/scan_grid.h"
 #include "ets/app/shared_bed.h"
 #include "ets/error.h"
+#include "ets/number_text.h"
 #include "ets/io/case_file.h"
 #include "ets/io/json.h"
 #include "ets/io/plot.h"
@@ -36,12 +37,6 @@ namespace fs = std::filesystem;
 constexpr double kMarquardtStart = 1e-3;
 constexpr double kMarquardtGiveUp = 1e6;
 constexpr double kMisfitStall = 1e-6;
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 
 std::vector<std::string> split_csv(const std::string& line) {
   std::vector<std::string> f;
@@ -96,9 +91,9 @@ std::vector<MeasuredPoint> read_measured_csv(const std::string& path) {
     };
     MeasuredPoint p{value(cD, "solid_fraction"), value(cP, "pressure")};
     if (!(p.solid_fraction > 0.0 && p.solid_fraction < 1.0))
-      throw InputError(path, "line " + std::to_string(n) + ", solid_fraction", num(p.solid_fraction), "must be in (0, 1)");
+      throw InputError(path, "line " + std::to_string(n) + ", solid_fraction", format_g(p.solid_fraction), "must be in (0, 1)");
     if (!(p.pressure > 0.0))
-      throw InputError(path, "line " + std::to_string(n) + ", pressure", num(p.pressure), "must be > 0 (Pa)");
+      throw InputError(path, "line " + std::to_string(n) + ", pressure", format_g(p.pressure), "must be > 0 (Pa)");
     data.push_back(p);
   }
   if (data.empty()) throw InputError(path, "rows", "(none)", "one or more rows solid_fraction,pressure");
@@ -126,7 +121,7 @@ void FitOptions::validate() const {
   const int n = static_cast<int>(params.size());
   if (max_runs < 2 * n + 2) throw InputError("fit", "--max-runs", std::to_string(max_runs), "must be >= 2n + 2 = " + std::to_string(2 * n + 2));
   if (method != "lm" && method != "bobyqa") throw InputError("fit", "--method", method, "lm or bobyqa");
-  if (!(xtol > 0.0 && xtol < 1.0)) throw InputError("fit", "--xtol", num(xtol), "must be in (0, 1)");
+  if (!(xtol > 0.0 && xtol < 1.0)) throw InputError("fit", "--xtol", format_g(xtol), "must be in (0, 1)");
   if (jobs < 0) throw InputError("fit", "--jobs", std::to_string(jobs), "an integer >= 0 (0: all cores)");
 }
 
@@ -139,15 +134,15 @@ FitReport run_fit(const FitOptions& o, std::ostream& out) {
   if (base.loading.control == Control::Displacement)
     for (const MeasuredPoint& p : data)
       if (p.solid_fraction > base.loading.target_solid_fraction)
-        throw InputError(o.data_path, "solid_fraction", num(p.solid_fraction),
+        throw InputError(o.data_path, "solid_fraction", format_g(p.solid_fraction),
                          "must not exceed the case's loading.target_solid_fraction = " +
-                             num(base.loading.target_solid_fraction));
+                             format_g(base.loading.target_solid_fraction));
   std::vector<double> lo(n), hi(n), x0(n);
   for (int j = 0; j < n; ++j) {
     bounds(o.params[j], base.material, lo[j], hi[j]);
     if (!(lo[j] > 0.0 && hi[j] > lo[j]))
-      throw InputError("fit", "material." + o.params[j], num(material_parameter(base.material, o.params[j])),
-                       "a positive start with room to search (box [" + num(lo[j]) + ", " + num(hi[j]) + "])");
+      throw InputError("fit", "material." + o.params[j], format_g(material_parameter(base.material, o.params[j])),
+                       "a positive start with room to search (box [" + format_g(lo[j]) + ", " + format_g(hi[j]) + "])");
     x0[j] = std::log(material_parameter(base.material, o.params[j]));
     lo[j] = std::log(lo[j]);
     hi[j] = std::log(hi[j]);
@@ -182,8 +177,8 @@ FitReport run_fit(const FitOptions& o, std::ostream& out) {
     double S = 0.0;
     for (double e : fit_residuals(r.rows, data)) S += e * e;
     std::string line = "fit: run " + std::to_string(report.simulations) + ":";
-    for (int j = 0; j < n; ++j) line += " " + o.params[j] + " = " + num(std::exp(x[j]));
-    out << line << ": misfit " << num(S) << " (" << r.summary.status << ", " << r.summary.evaluations
+    for (int j = 0; j < n; ++j) line += " " + o.params[j] + " = " + format_g(std::exp(x[j]));
+    out << line << ": misfit " << format_g(S) << " (" << r.summary.status << ", " << r.summary.evaluations
         << " evaluations)\n" << std::flush;
     if (S < best) best = S, best_path = std::move(path);
     return S;
@@ -318,9 +313,9 @@ FitReport run_fit(const FitOptions& o, std::ostream& out) {
   std::string why;
   const bool drawn = plot_fit(o.data_path, (root / "curve.csv").string(), (root / "fit.png").string(), &why);
   for (int j = 0; j < n; ++j)
-    out << "fit: " << o.params[j] << " = " << num(report.values[j]) << " ± " << num(report.sigmas[j]) << "\n";
-  out << "fit: misfit " << num(report.misfit) << " (rms relative residual " << num(report.sigma_residual)
-      << "), " << report.simulations << " simulations, " << num(report.run_equivalents)
+    out << "fit: " << o.params[j] << " = " << format_g(report.values[j]) << " ± " << format_g(report.sigmas[j]) << "\n";
+  out << "fit: misfit " << format_g(report.misfit) << " (rms relative residual " << format_g(report.sigma_residual)
+      << "), " << report.simulations << " simulations, " << format_g(report.run_equivalents)
       << " runs' worth of evaluations, search " << report.termination << "\n"
       << "wrote " << (root / "fit.json").string() << (drawn ? " and fit.png" : "; fit.png not drawn: " + why) << "\n";
   return report;

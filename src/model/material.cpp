@@ -5,20 +5,14 @@
 #include <cstdio>
 
 #include "ets/error.h"
+#include "ets/number_text.h"
 
 namespace ets {
 namespace {
 
-// %.6g: enough digits to recognise the offending value in a case file.
-std::string format_number(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
-}
-
 void require(bool ok, const std::string& source, const char* name, double value,
              const std::string& valid) {
-  if (!ok) throw InputError(source, std::string("material.") + name, format_number(value), valid);
+  if (!ok) throw InputError(source, std::string("material.") + name, format_g(value), valid);
 }
 
 }  // namespace
@@ -32,7 +26,7 @@ void Material::validate(const std::string& source) const {
   require(std::isfinite(beta) && beta > 1.0, source, "beta", beta, "must be finite and > 1");
   const double bound = beta * hardness;
   require(std::isfinite(bulk_modulus) && bulk_modulus > bound, source, "bulk_modulus",
-          bulk_modulus, "must be finite and exceed beta*hardness = " + format_number(bound));
+          bulk_modulus, "must be finite and exceed beta*hardness = " + format_g(bound));
   require(std::isfinite(porosity) && porosity >= 0.0 && porosity < 1.0, source, "porosity",
           porosity, "must satisfy 0 <= porosity < 1");
 }
