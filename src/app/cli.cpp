@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "ets/app/bench_explicit.h"
 #include "ets/app/bench_stability.h"
 #include "ets/app/bench_work_precision.h"
 #include "ets/app/fit.h"
@@ -135,6 +136,17 @@ int run_cli(int argc, char** argv) {
   work->add_option("--reference-factor", wp.reference_factor, "reference increments over the largest count (default 4)");
   work->add_option("--max-seconds", wp.max_seconds, "wall-time bound of each run, s (default 900)");
 
+  ExplicitBenchOptions ex;
+  CLI::App* expl = bench->add_subcommand("explicit", "the quasi-static solver against explicit DEM on one bed");
+  expl->add_option("case", ex.case_path, "case file (TOML)")->required();
+  expl->add_option("--set", ex.sets, "override a case key: section.key=value (repeatable)");
+  expl->add_option("--speed", ex.dynamics.punch_speed, "punch speed, m/s (default 0.02)");
+  expl->add_option("--update-every", ex.dynamics.update_every, "steps between state updates (default 1)");
+  expl->add_option("--damping", ex.dynamics.damping_ratio, "viscous damping, fraction of critical (default 0.1)");
+  expl->add_option("--density", ex.dynamics.density, "granule density, kg/m³ (default 1500)");
+  expl->add_option("--max-seconds", ex.dynamics.max_seconds, "wall-time bound of the explicit run, s (default 0: none)");
+  expl->add_option("--out", ex.out_dir, "folder for the shared bed (default: a temporary one)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -151,6 +163,7 @@ int run_cli(int argc, char** argv) {
     if (*sens_cmd) return run_sensitivity(sens, std::cout).base_summary.status == "converged" ? 0 : 1;
     if (*fit_cmd) return run_fit(fit, std::cout).termination.rfind("failure", 0) == 0 ? 1 : 0;
     if (*merge) return merge_scans(merge_dirs, merge_out, std::cout) > 0 ? 0 : 1;
+    if (*expl) return run_explicit_bench(ex, std::cout).explicit_run.completed ? 0 : 1;
     if (*work) return run_work_precision(wp, std::cout).reference_status == "converged" ? 0 : 1;
     if (*bench) return run_stability(stability, std::cout).failures == 0 ? 0 : 1;
     return verify_command(dir);

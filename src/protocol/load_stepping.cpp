@@ -513,7 +513,6 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       // affinely to the new walls when there is no such pair yet. A loose one does not (only
       // what the walls touch moves), and any guess would overlap every resting contact.
       const bool warm = warm_start && !force && warm_start->start(next, bed.x);
-      if (warm) ++summary.warm_starts;
       const bool extrapolated = !warm && loaded && options.extrapolate &&
                                 predictor.extrapolate(lambda_try - lambda, bed.x, next, force);
       if (loaded && !warm && !extrapolated && !force) predict(bed.x, container, next);
@@ -522,6 +521,7 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       totals_row.iterations += a.row.iterations;
       totals_row.evaluations += a.row.evaluations;
       if (a.ok) {
+        if (warm) ++summary.warm_starts;
         // Only a pair of loaded states extrapolates: first contact is not smooth.
         if (loaded && options.extrapolate)
           predictor.remember(saved_bed.x, saved_container, lambda_try - lambda);

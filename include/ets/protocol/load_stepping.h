@@ -69,7 +69,7 @@ struct CompactionSummary {
   double seconds_factorization = 0.0; ///< Newton's factorisations and solves (in minimisation)
   int evaluations = 0;                ///< potential evaluations of every attempt, rejected too
   int hessians = 0;                   ///< Hessians formed (Newton)
-  int warm_starts = 0;                ///< attempts started from the WarmStart's state
+  int warm_starts = 0;                ///< converged (sub-)steps started from the WarmStart's state
 };
 
 class WarmStart;
