@@ -49,7 +49,7 @@ TEST_CASE("explicit: a slow uniaxial compression of the lattice ends at the quas
   ets::InitialBed initial = ets::make_initial_bed(spec);
   ets::ExplicitOptions o;
   o.target_solid_fraction = 0.56;
-  o.punch_speed = 0.005;
+  o.punch_speed = 0.02;
   o.update_every = 10;
   const ets::ExplicitSummary e = ets::integrate_explicit(initial.bed, initial.container, spec.material, o, nullptr);
   INFO("steps " << e.steps << ", KE/W " << e.kinetic_over_work << ", residual " << e.residual_ratio
