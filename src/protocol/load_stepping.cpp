@@ -500,6 +500,7 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
     const Bed start_bed = bed;
     const ParticleState start_state = state;
     const Container start_container = container;
+    bool warm_failed = false;  // a warm start that fails is retried from the predictor
     while (lambda < lambda_k) {
       const double lambda_try = std::min(lambda + step, lambda_k);
       // Force control: the punch starts where the last increment left it and is solved for.
@@ -512,7 +513,7 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       // loaded bed deforms smoothly: extrapolate the last two converged increments, or map
       // affinely to the new walls when there is no such pair yet. A loose one does not (only
       // what the walls touch moves), and any guess would overlap every resting contact.
-      const bool warm = warm_start && !force && warm_start->start(next, bed.x);
+      const bool warm = warm_start && !warm_failed && !force && warm_start->start(next, bed.x);
       const bool extrapolated = !warm && loaded && options.extrapolate &&
                                 predictor.extrapolate(lambda_try - lambda, bed.x, next, force);
       if (loaded && !warm && !extrapolated && !force) predict(bed.x, container, next);
@@ -541,6 +542,10 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
         return summary;
       }
       ++summary.increments_rejected;
+      if (warm) {  // the other run's state led nowhere: the same step again, from the predictor
+        warm_failed = true;
+        continue;
+      }
       observer.on_cutback(k, ++cutbacks, a.message);
       if (cutbacks > options.max_cutbacks) {
         summary.message = "increment " + std::to_string(k) + " failed after " +
