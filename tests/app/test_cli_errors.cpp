@@ -144,3 +144,36 @@ TEST_CASE("ets run rejects bad input with exit code 2 and no output folder", "[a
     }
   }
 }
+
+TEST_CASE("ets scan|sensitivity|fit reject bad input with exit code 2 before any run", "[app][cli]") {
+  ScratchDir dir("cli_many");
+  const std::string case_path = (dir.path / "case.toml").string();
+  write_text(case_path, kCase);
+  write_text((dir.path / "bed.csv").string(), kBed);
+  write_text((dir.path / "empty.csv").string(), "");
+  const std::string out = (dir.path / "out").string();
+  const std::string err = (dir.path / "err.txt").string();
+  struct Bad {
+    std::string args, fragment;
+  };
+  const std::vector<Bad> cases = {
+      {"scan " + quoted(case_path) + " --grid material.hardness=1e8,abc", "material.hardness = abc"},
+      {"scan " + quoted(case_path) + " --grid material.hardnes=1e8,2e8", "material.hardnes"},
+      {"scan " + quoted(case_path) + " --grid material.hardness=1e8,4e9", "material.bulk_modulus"},
+      {"scan " + quoted(case_path) + " --grid particles.count=4,8", "particles.count"},
+      {"scan " + quoted(case_path) + " --grid material.alpha=2,3 --shard 2/2", "--shard"},
+      {"sensitivity " + quoted(case_path) + " --params hardness,hardnes", "hardnes"},
+      {"fit " + quoted(case_path) + " --data " + quoted((dir.path / "empty.csv").string()) +
+           " --params hardness", "empty"},
+      {"fit " + quoted(case_path) + " --data " + quoted((dir.path / "none.csv").string()) +
+           " --params hardness", "none.csv"},
+  };
+  for (const Bad& b : cases) {
+    INFO(b.args);
+    const int rc = run_command(std::string(ETS_BINARY) + " " + b.args + " --out " + quoted(out) +
+                               " >/dev/null 2>" + quoted(err));
+    CHECK(rc == 2);
+    CHECK(slurp(err).find(b.fragment) != std::string::npos);
+    CHECK(!fs::exists(fs::path(out) / "bed.csv"));  // nothing was filled or run
+  }
+}
