@@ -80,7 +80,8 @@ int run_cli(int argc, char** argv) {
   scan_cmd->add_option("--grid", scan.grids, "section.key=v1,v2,... or lo:hi:count[:log] (repeatable; the first is the warm-start chain)")->required();
   scan_cmd->add_option("--set", scan.sets, "override a case key: section.key=value (repeatable)");
   scan_cmd->add_option("--shard", scan.shard, "i/n: run the warm-start chains c with c mod n = i (default 0/1)");
-  scan_cmd->add_option("--jobs", scan.jobs, "points run at once (default 0: every core)");
+  scan_cmd->add_option("--jobs", scan.jobs, "chains run at once (default 0: every core)");
+  scan_cmd->add_option("--chain-length", scan.chain_length, "points per warm-start chain along the first grid (default 0: all)");
   bool cold = false;
   scan_cmd->add_flag("--cold", cold, "no warm starts (to measure what they save)");
   scan_cmd->add_option("--out", scan.out_dir, "folder for scan.csv, curves/, scan.png")->required();

@@ -79,6 +79,7 @@ void ScanOptions::validate() const {
   if (grids.empty()) throw InputError("scan", "--grid", "(missing)", "one or more --grid section.key=values");
   if (out_dir.empty()) throw InputError("scan", "--out", "(missing)", "a folder for the scan");
   if (jobs < 0) throw InputError("scan", "--jobs", std::to_string(jobs), "an integer >= 0 (0: all cores)");
+  if (chain_length < 0) throw InputError("scan", "--chain-length", std::to_string(chain_length), "an integer >= 0 (0: the whole first grid)");
   parse_shard(shard);
 }
 
@@ -88,7 +89,7 @@ ScanReport run_scan(const ScanOptions& o, std::ostream& out) {
   for (const std::string& g : o.grids) axes.push_back(parse_grid(g, axes));
   const Shard shard = parse_shard(o.shard);
   const CaseSpec base = read_case(o.case_path, o.sets);
-  const std::vector<ScanPoint> points = scan_points(axes);
+  const std::vector<ScanPoint> points = scan_points(axes, o.chain_length);
   // Every point is checked before the bed is filled: a bad value anywhere stops the scan here.
   for (const ScanPoint& p : points) {
     try {
@@ -121,7 +122,7 @@ ScanReport run_scan(const ScanOptions& o, std::ostream& out) {
   if (bed.fill_seconds) out << " (filled in " << *bed.fill_seconds << " s)";
   out << "\n" << std::flush;
   write_file_atomic((root / "scan.json").string(),
-                    scan_manifest(o.case_path, o.sets, axes, static_cast<int>(points.size()), chains, shard));
+                    scan_manifest(o.case_path, o.sets, axes, static_cast<int>(points.size()), chains, o.chain_length, shard));
 
   write_file_atomic((root / "scan.csv").string(), scan_csv(axes, {}));
   ScanReport report;

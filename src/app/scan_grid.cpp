@@ -1,5 +1,6 @@
 #include "ets/app/scan_grid.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -80,9 +81,12 @@ GridAxis parse_grid(const std::string& text, const std::vector<GridAxis>& earlie
   return axis;
 }
 
-std::vector<ScanPoint> scan_points(const std::vector<GridAxis>& axes) {
+std::vector<ScanPoint> scan_points(const std::vector<GridAxis>& axes, int chain_length) {
   std::vector<ScanPoint> points;
   if (axes.empty()) return points;
+  const int n0 = static_cast<int>(axes[0].values.size());
+  const int L = chain_length > 0 ? std::min(chain_length, n0) : n0;
+  const int per_row = (n0 + L - 1) / L;  // chains along one row of the first axis
   std::size_t total = 1;
   for (const GridAxis& a : axes) total *= a.values.size();
   for (std::size_t index = 0; index < total; ++index) {
@@ -93,8 +97,9 @@ std::vector<ScanPoint> scan_points(const std::vector<GridAxis>& axes) {
       p.values.push_back(a.values[rest % a.values.size()]);
       rest /= a.values.size();
     }
-    p.link = static_cast<int>(index % axes[0].values.size());
-    p.chain = static_cast<int>(index / axes[0].values.size());
+    const int i0 = static_cast<int>(index % n0), row = static_cast<int>(index / n0);
+    p.link = i0 % L;
+    p.chain = row * per_row + i0 / L;
     points.push_back(p);
   }
   return points;

@@ -105,7 +105,7 @@ std::string scan_plot_column(const std::string& text) {
 
 std::string scan_manifest(const std::string& case_path, const std::vector<std::string>& sets,
                           const std::vector<GridAxis>& axes, int points, int chains,
-                          const Shard& shard) {
+                          int chain_length, const Shard& shard) {
   JsonWriter w;
   w.begin_object().key("case").value(case_path).key("sets").begin_array();
   for (const std::string& s : sets) w.value(s);
@@ -115,7 +115,7 @@ std::string scan_manifest(const std::string& case_path, const std::vector<std::s
     for (double v : a.values) w.value(v);
     w.end_array().end_object();
   }
-  w.end_array().key("points").value(points).key("chains").value(chains);
+  w.end_array().key("points").value(points).key("chains").value(chains).key("chain_length").value(chain_length);
   w.key("shard").value(std::to_string(shard.index) + "/" + std::to_string(shard.count));
   return w.end_object().str();
 }

@@ -90,6 +90,12 @@ TEST_CASE("scan points: first key fastest, chains along it, shards keep chains",
   int in = 0;
   for (const ets::ScanPoint& q : p) in += ets::in_shard(q, s);
   CHECK(in == 3);  // chain 1 only
+  // Chains of 2 along the first key: [0 1] [2] [3 4] [5].
+  const std::vector<ets::ScanPoint> q = ets::scan_points(axes, 2);
+  std::vector<int> chains, links;
+  for (const ets::ScanPoint& x : q) chains.push_back(x.chain), links.push_back(x.link);
+  CHECK(chains == std::vector<int>{0, 0, 1, 2, 2, 3});
+  CHECK(links == std::vector<int>{0, 1, 0, 0, 1, 0});
   CHECK_THROWS_AS(ets::parse_shard("2/2"), ets::InputError);
   CHECK_THROWS_AS(ets::parse_shard("1"), ets::InputError);
   CHECK_THROWS_AS(ets::parse_shard("-1/3"), ets::InputError);

@@ -18,6 +18,7 @@ struct ScanOptions {
   std::string out_dir;             ///< --out, required
   int jobs = 0;                    ///< points run at once (0: the machine's cores)
   bool warm_start = true;          ///< --cold: every point from the predictor alone (to measure)
+  int chain_length = 0;            ///< --chain-length: points per warm-start chain (0: the first grid)
   /// Throws InputError naming the option.
   void validate() const;
 };

@@ -21,16 +21,17 @@ struct GridAxis {
 GridAxis parse_grid(const std::string& text, const std::vector<GridAxis>& earlier = {});
 
 /// A point of the product. Index = i0 + n0·(i1 + n1·(i2 + …)) over the axes' value indices:
-/// the first axis varies fastest. Points along the first axis form a warm-start chain: each
-/// point after the first starts from the one before it (the nearest computed neighbour); the
-/// first starts cold.
+/// the first axis varies fastest. Points along the first axis form warm-start chains of
+/// `chain_length` points (0: the whole axis): each point after a chain's first starts from the
+/// one before it (the nearest computed neighbour); the first starts cold. Shorter chains run
+/// more of a scan in parallel (a one-key scan is one chain) at the price of more cold starts.
 struct ScanPoint {
   int index = 0;
   std::vector<double> values;  ///< one per axis
-  int chain = 0;               ///< index / n0
-  int link = 0;                ///< i0: position in its chain
+  int chain = 0;               ///< chains numbered by the index of their first point
+  int link = 0;                ///< position in its chain
 };
-std::vector<ScanPoint> scan_points(const std::vector<GridAxis>& axes);
+std::vector<ScanPoint> scan_points(const std::vector<GridAxis>& axes, int chain_length = 0);
 
 /// --shard i/n: chains c with c mod n == i (0 <= i < n). A shard keeps whole chains, so every
 /// point has the same warm start, and so the same bytes, however the scan is split.

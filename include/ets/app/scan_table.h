@@ -43,9 +43,9 @@ void measure_curve(const std::vector<CurveRow>& rows, ScanRow& row);
 std::string scan_csv(const std::vector<GridAxis>& axes, std::vector<ScanRow> rows);
 /// scan_costs.csv: point, seconds.
 std::string scan_costs_csv(std::vector<ScanRow> rows);
-/// scan.json: case, sets, axes, points, chains, shard "i/n" on a line of its own.
+/// scan.json: case, sets, axes, points, chains, chain_length, shard "i/n" on a line of its own.
 std::string scan_manifest(const std::string& case_path, const std::vector<std::string>& sets,
                           const std::vector<GridAxis>& axes, int points, int chains,
-                          const Shard& shard);
+                          int chain_length, const Shard& shard);
 
 }  // namespace ets
