@@ -54,6 +54,12 @@ PathSensitivity path_sensitivity(const SharedBed& bed, const std::vector<std::st
     s.steps.push_back(h);
     std::vector<std::string> o = overrides;
     o.push_back("material." + name + "=" + toml_number(theta + h));
+    // φ0 sets the solid volume, so a target D puts the final walls elsewhere: the perturbed
+    // path gets the target that keeps the base's walls (D scales with 1 − φ0), so that its
+    // increments start from the base solution at the same punch positions.
+    if (name == "porosity" && base.loading.control == Control::Displacement)
+      o.push_back("loading.target_solid_fraction=" +
+                  toml_number(base.loading.target_solid_fraction * (1.0 - theta - h) / (1.0 - theta)));
     cases.push_back(parse_case(bed.case_text, bed.case_path, o));
   }
 
@@ -86,8 +92,9 @@ PathSensitivity path_sensitivity(const SharedBed& bed, const std::vector<std::st
   for (std::thread& t : threads) t.join();
   s.seconds_perturbed = seconds_since(t0);
 
-  // Rows at the same walls: the k-th reported increments of both paths, when their punch
-  // positions agree (a path that stopped early has fewer rows).
+  // dP/dθ at the same walls: the k-th reported increments of both paths, when their punch
+  // positions agree (a path that stopped early has fewer rows). For θ other than φ0 the rows
+  // have the same D too; φ0 moves D at fixed walls (D ∝ 1 − φ0).
   const double height = s.base.empty() ? 1.0 : std::abs(s.base.front().punch_position);
   for (std::size_t j = 0; j < names.size(); ++j) {
     std::vector<std::optional<double>> d(s.base.size());
@@ -108,13 +115,25 @@ PathSensitivity path_sensitivity(const SharedBed& bed, const std::vector<std::st
 
 std::optional<double> sensitivity_at(const PathSensitivity& s, int j, double D) {
   const std::vector<CurveRow>& b = s.base;
-  if (b.size() == 1 && D == b[0].solid_fraction) return s.dP[j][0];
+  // dP/dθ at fixed D = at fixed walls − P'(D)·∂D/∂θ|walls; ∂D/∂θ = 0 but for φ0: −D/(1 − φ0).
+  const bool shifts = s.names[j] == "porosity";
+  auto at_fixed_D = [&](std::size_t k) -> std::optional<double> {
+    if (!s.dP[j][k]) return std::nullopt;
+    if (!shifts) return s.dP[j][k];
+    if (b.size() < 2) return std::nullopt;
+    const std::size_t lo = k > 0 ? k - 1 : k, hi = k + 1 < b.size() ? k + 1 : k;
+    const double slope = (b[hi].upper_punch_pressure - b[lo].upper_punch_pressure) /
+                         (b[hi].solid_fraction - b[lo].solid_fraction);
+    return *s.dP[j][k] + slope * b[k].solid_fraction / (1.0 - s.values[j]);
+  };
+  if (b.size() == 1 && D == b[0].solid_fraction) return at_fixed_D(0);
   for (std::size_t k = 0; k + 1 < b.size(); ++k) {
     const double D0 = b[k].solid_fraction, D1 = b[k + 1].solid_fraction;
     if (!(D >= D0 && D <= D1)) continue;
-    if (!s.dP[j][k] || !s.dP[j][k + 1]) return std::nullopt;
+    const std::optional<double> v0 = at_fixed_D(k), v1 = at_fixed_D(k + 1);
+    if (!v0 || !v1) return std::nullopt;
     const double t = D1 > D0 ? (D - D0) / (D1 - D0) : 0.0;
-    return *s.dP[j][k] + t * (*s.dP[j][k + 1] - *s.dP[j][k]);
+    return *v0 + t * (*v1 - *v0);
   }
   return std::nullopt;
 }

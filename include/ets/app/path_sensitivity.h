@@ -2,7 +2,9 @@
 // Path sensitivities dP/dθ of the upper punch pressure along a compaction, for material
 // parameters θ: the base path, and for each θ the path at θ + h run in lockstep with it — each
 // perturbed increment starts from the base solution at the same walls (warm_start.h), so it
-// costs a few iterations, not a new run. dP/dθ = (P(θ + h) − P(θ))/h per increment.
+// costs a few iterations, not a new run. dP/dθ = (P(θ + h) − P(θ))/h per increment, at the
+// increment's walls (punch position). Only φ0 moves D at fixed walls (D ∝ 1 − φ0): its path
+// keeps the base's walls, and sensitivity_at turns the result into dP/dφ0 at fixed D.
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -33,8 +35,8 @@ struct PathSensitivity {
   RunSummary base_summary;
   std::vector<std::string> names;           ///< θ
   std::vector<double> values, steps;        ///< θ and h
-  /// dP/dθ (Pa per unit of θ) at each base row; empty where the perturbed path has no row at
-  /// the same walls (it stopped earlier).
+  /// dP/dθ (Pa per unit of θ) at each base row's walls; empty where the perturbed path has no
+  /// row at the same walls (it stopped earlier).
   std::vector<std::vector<std::optional<double>>> dP;
   std::vector<RunSummary> perturbed;        ///< the perturbed runs' summaries
   double seconds_base = 0.0, seconds_perturbed = 0.0;  ///< wall time, s
@@ -49,8 +51,9 @@ PathSensitivity path_sensitivity(const SharedBed& bed, const std::vector<std::st
                                  std::ostream& progress, const WarmStart* base_start = nullptr,
                                  RecordedPath* base_record = nullptr);
 
-/// dP/dθ_j at solid fraction D, linear in D between the base rows that bracket it; empty
-/// outside them or where a bracketing value is empty.
+/// dP/dθ_j at fixed solid fraction D (what a fit to P(D) needs), linear in D between the base
+/// rows that bracket it; for φ0, dP/dφ0|walls + P'(D)·D/(1 − φ0) with P'(D) the base curve's
+/// central difference at the row. Empty outside the rows or where a bracketing value is empty.
 std::optional<double> sensitivity_at(const PathSensitivity& s, int j, double D);
 
 }  // namespace ets

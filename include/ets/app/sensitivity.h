@@ -23,8 +23,9 @@ struct SensitivityOptions {
 
 /// Validates the options and every perturbed case before any simulation, fills the bed once
 /// (DIR/bed.csv, bed.toml), runs path_sensitivity and writes DIR/sensitivity.csv: increment,
-/// solid_fraction, upper_punch_pressure, then per θ dP_d<θ> (Pa per unit of θ) and
-/// elasticity_<θ> (empty where P = 0 or the perturbed path has no row). Prints the cost.
+/// solid_fraction, upper_punch_pressure, then per θ dP_d<θ> (Pa per unit of θ, at the
+/// increment's punch position; for all but φ0 that is also at its D) and elasticity_<θ> (empty
+/// where P = 0 or the perturbed path has no row). Prints the cost.
 PathSensitivity run_sensitivity(const SensitivityOptions& options, std::ostream& out);
 
 /// The csv text of sensitivity.csv.
