@@ -17,6 +17,7 @@ find_package(CGAL REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Catch2 2 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # One library holds every module; each third-party library is linked PRIVATE and used by
 # exactly one adapter file (see docs/design.md).
@@ -26,9 +27,12 @@ add_library(ets_core STATIC ${ETS_SOURCES})
 target_include_directories(ets_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_link_libraries(ets_core
   PUBLIC Eigen3::Eigen
-  PRIVATE NLopt::nlopt CGAL::CGAL CHOLMOD::CHOLMOD tomlplusplus::tomlplusplus CLI11::CLI11)
+  PRIVATE NLopt::nlopt CGAL::CGAL CHOLMOD::CHOLMOD tomlplusplus::tomlplusplus CLI11::CLI11
+          OpenMP::OpenMP_CXX)  # pragmas in the kernels; omp.h only in src/threads.cpp
 target_compile_options(ets_core PRIVATE -Wall -Wextra -Wpedantic)
-target_compile_definitions(ets_core PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK)
+# EIGEN_DONT_PARALLELIZE: Eigen's own OpenMP products would split sums by thread count; the
+# kernels parallelise over particles instead (include/ets/threads.h).
+target_compile_definitions(ets_core PRIVATE CGAL_DISABLE_ROUNDING_MATH_CHECK EIGEN_DONT_PARALLELIZE)
 
 add_executable(ets src/main.cpp)
 target_link_libraries(ets PRIVATE ets_core)

@@ -84,11 +84,14 @@ LaguerreCells laguerre_cells(const std::vector<Vec3>& x, const std::vector<doubl
   std::vector<char> present(n, 0);
   candidate_neighbours(x, R0, candidates, present);
 
-  for (std::size_t i = 0; i < n; ++i) {
+  // Each cell is clipped on its own and written to its own slots: parallel, and the same bits
+  // for every thread count (the triangulation above is built by one thread).
+  const int count = static_cast<int>(n);
+#pragma omp parallel for schedule(dynamic, 16)
+  for (int i = 0; i < count; ++i) {
     if (!present[i]) continue;
-    const int ii = static_cast<int>(i);
     const ConvexPolyhedron cell =
-        cell_polyhedron(x[i], cell_planes(ii, x, R0, candidates[i], container), container);
+        cell_polyhedron(x[i], cell_planes(i, x, R0, candidates[i], container), container);
     cells.volume[i] = cell.volume();
     cells.circumradius[i] = cell.max_vertex_distance();
     std::vector<int>& nb = cells.neighbors[i];

@@ -8,6 +8,7 @@
 #include "ets/geometry/ball_clip.h"
 #include "ets/mechanics/contact_planes.h"
 #include "ets/mechanics/particle_forces.h"
+#include "ets/parallel.h"
 
 namespace ets {
 namespace {
@@ -34,22 +35,44 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
   out.force.assign(n, Vec3::Zero());
   const ContactPlanes contacts(*data.container, *data.R0, *data.R, x);
 
+  // The geometry of each particle in parallel, each into its own slot; the sums below then run
+  // serially in index order, as a single thread would, so the result has the same bits for
+  // every thread count. A particle beyond the first invalid one is not needed (the serial
+  // sums stop there) and is skipped once that one is known.
+  std::vector<ParticleForces> per(n);
+  std::vector<char> ok(n, 1), impinged(n, 0);
+  std::atomic<int> first_invalid{n};
+#pragma omp parallel
+  {
+    std::vector<ClipPlane> planes;
+#pragma omp for schedule(dynamic, 16)
+    for (int i = 0; i < n; ++i) {
+      if (i > first_invalid.load(std::memory_order_relaxed)) continue;
+      // A centre beyond a wall is no configuration of the model (a ball there loses its volume
+      // and, under a body force, would fall without bound): not valid, so line searches back off.
+      const bool inside = data.container->contains(x[i]);
+      const bool separate = inside && contacts.planes(i, planes);
+      const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes) : ClippedBall{};
+      if (!separate || !ball.valid) {
+        ok[i] = 0;
+        lower_to(first_invalid, i);
+        continue;
+      }
+      impinged[i] = ball.impinged;
+      per[i] = particle_forces(ball, x[i], x, P[i], volume_feedback(data, i));
+    }
+  }
+
   std::vector<std::vector<PairTerm>> pairs(n);
   double sum_force = 0.0;
-  std::vector<ClipPlane> planes;
   for (int i = 0; i < n; ++i) {
-    // A centre beyond a wall is no configuration of the model (a ball there loses its volume
-    // and, under a body force, would fall without bound): not valid, so line searches back off.
-    const bool inside = data.container->contains(x[i]);
-    const bool separate = inside && contacts.planes(i, planes);
-    const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes) : ClippedBall{};
-    if (!separate || !ball.valid) {
+    if (!ok[i]) {
       out.valid = false;
       out.energy = std::numeric_limits<double>::infinity();
       return out;
     }
-    out.impinged += ball.impinged;
-    const ParticleForces pf = particle_forces(ball, x[i], x, P[i], volume_feedback(data, i));
+    out.impinged += impinged[i];
+    const ParticleForces& pf = per[i];
     out.energy += pf.energy;
     for (const FaceTerm& t : pf.faces) {
       out.force[i] += t.on_i;

@@ -8,6 +8,7 @@
 #include "ets/geometry/cell.h"
 #include "ets/mechanics/contact_planes.h"
 #include "ets/mechanics/particle_forces.h"
+#include "ets/parallel.h"
 
 namespace ets {
 namespace {
@@ -142,27 +143,48 @@ StiffnessResult stiffness_matrix(const PotentialData& data, const std::vector<Ve
   const int n = static_cast<int>(x.size());
   StiffnessResult out;
   const ContactPlanes contacts(*data.container, *data.R0, *data.R, x);
-  std::vector<Vec3> work = x;  // perturbed in place by the differences, restored after each
+  // Each particle's blocks in parallel into its own triplet list, concatenated below in index
+  // order: the same triplets in the same order as one thread, so K has the same bits. A
+  // particle beyond the first failed one is not needed and is skipped once that one is known.
+  std::vector<Triplets> blocks(n);
+  std::vector<char> differenced(n, 0), failed(n, 0);
+  std::atomic<int> first_failed{n};
+#pragma omp parallel
+  {
+    std::vector<Vec3> work = x;  // perturbed in place by the differences, restored after each
+    std::vector<ClipPlane> planes;
+#pragma omp for schedule(dynamic, 8)
+    for (int i = 0; i < n; ++i) {
+      if (i > first_failed.load(std::memory_order_relaxed)) continue;
+      const bool separate = contacts.planes(i, planes);
+      const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes) : ClippedBall{};
+      bool ok = separate && ball.valid;
+      if (ok && !ball.faces.empty()) {
+        const std::vector<int> L = local_particles(i, planes);
+        if (!ball.impinged) {
+          cap_blocks(data, x, i, ball, L, blocks[i]);
+        } else {
+          differenced[i] = 1;
+          ok = differenced_blocks(data, work, i, planes, L, blocks[i]);
+        }
+      }
+      if (!ok) {
+        failed[i] = 1;
+        lower_to(first_failed, i);
+      }
+    }
+  }
   Triplets triplets;
-  std::vector<ClipPlane> planes;
+  std::size_t count = 0;
+  for (const Triplets& b : blocks) count += b.size();
+  triplets.reserve(count);
   for (int i = 0; i < n; ++i) {
-    const bool separate = contacts.planes(i, planes);
-    const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes) : ClippedBall{};
-    if (!separate || !ball.valid) {
+    out.differenced += differenced[i];
+    if (failed[i]) {
       out.valid = false;
       return out;
     }
-    if (ball.faces.empty()) continue;
-    const std::vector<int> L = local_particles(i, planes);
-    if (!ball.impinged) {
-      cap_blocks(data, x, i, ball, L, triplets);
-      continue;
-    }
-    ++out.differenced;
-    if (!differenced_blocks(data, work, i, planes, L, triplets)) {
-      out.valid = false;
-      return out;
-    }
+    triplets.insert(triplets.end(), blocks[i].begin(), blocks[i].end());
   }
   Eigen::SparseMatrix<double> K(3 * n, 3 * n);
   K.setFromTriplets(triplets.begin(), triplets.end());

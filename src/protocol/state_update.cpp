@@ -63,14 +63,25 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
   out.seconds_tessellation = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
+  // The particles before the first empty cell are updated (and its message given), as a
+  // serial loop that stops there would do.
+  int count = n;
   for (int i = 0; i < n; ++i) {
     const double V = cells.volume[i];
     if (!(V > 0.0)) {
       out.ok = false;
       out.message = "particle " + std::to_string(i) + " has an empty Laguerre cell (V = " +
                     std::to_string(V) + " m^3)";
-      return out;
+      count = i;
+      break;
     }
+  }
+  // Each particle in parallel into its own slots; the largest changes are taken serially
+  // after, in index order (the same bits for every thread count).
+  std::vector<double> change(count), volume_change(count);
+#pragma omp parallel for schedule(dynamic, 16)
+  for (int i = 0; i < count; ++i) {
+    const double V = cells.volume[i];
     const double V0 = initial_volume(bed.R0[i]);
     const double Vs = material.pressure_law_solid_volume(V0);
     const double P = mean_pressure(material, V, Vs);
@@ -81,12 +92,11 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
         cell_planes(i, bed.x, bed.R0, cells.neighbors[i], container);
     const BallRadius radius = solve_ball_radius(planes, V, cells.circumradius[i], Vt, state.R[i]);
 
-    out.change = std::max({out.change, relative_change(state.P[i], P),
-                           relative_change(state.R[i], radius.R)});
+    change[i] = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
     const ClippedBall ball = radius.filled ? ClippedBall{} : clip_ball(radius.R, planes);
     const double free_area = radius.filled ? 0.0 : ball.free_area;
-    out.volume_change = std::max({out.volume_change, relative_change(state.P[i], P),
-                                  free_area * std::abs(radius.R - state.R[i]) / Vt});
+    volume_change[i] = std::max(relative_change(state.P[i], P),
+                                free_area * std::abs(radius.R - state.R[i]) / Vt);
     state.V[i] = V;
     state.P[i] = P;
     state.Vpl[i] = Vpl;
@@ -95,6 +105,11 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     state.Vt[i] = Vt;
     state.feedback[i] = radius.filled ? 0.0 : volume_feedback(ball, radius.R, Vt);
   }
+  for (int i = 0; i < count; ++i) {
+    out.change = std::max(out.change, change[i]);
+    out.volume_change = std::max(out.volume_change, volume_change[i]);
+  }
+  if (!out.ok) return out;
   out.seconds_radius = seconds_since(t0);
   if (first) out.change = out.volume_change = std::numeric_limits<double>::infinity();
   return out;

@@ -1,0 +1,28 @@
+#pragma once
+// The OpenMP thread count of the parallel kernels (potential, Hessian, Laguerre cells, state
+// update), and the one shared helper of their loops. The only file that includes <omp.h> is
+// src/parallel.cpp; the kernels use pragmas only.
+//
+// Determinism: every parallel loop writes per-particle results to per-particle slots, which
+// are then summed (or maxed) serially in index order, so results do not depend on the thread
+// count and are bit-identical to a single thread.
+#include <atomic>
+
+namespace ets {
+
+/// Threads a parallel kernel uses: OMP_NUM_THREADS, else the number of cores; 1 without OpenMP.
+int thread_count();
+
+/// Sets the threads of later parallel kernels in this thread (omp_set_num_threads), >= 1;
+/// a no-op without OpenMP.
+void set_thread_count(int threads);
+
+/// first = min(first, i), atomically: the first failed particle of a parallel loop, whose
+/// serial reduction stops there (later particles may then be skipped).
+inline void lower_to(std::atomic<int>& first, int i) {
+  int seen = first.load(std::memory_order_relaxed);
+  while (i < seen && !first.compare_exchange_weak(seen, i, std::memory_order_relaxed)) {
+  }
+}
+
+}  // namespace ets
