@@ -1,11 +1,13 @@
 #include "ets/app/cli.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
+#include "ets/app/bench_scaling.h"
 #include "ets/app/bench_stability.h"
 #include "ets/app/bench_work_precision.h"
 #include "ets/app/run_case.h"
@@ -93,6 +95,16 @@ int run_cli(int argc, char** argv) {
   work->add_option("--reference-factor", wp.reference_factor, "reference increments over the largest count (default 4)");
   work->add_option("--max-seconds", wp.max_seconds, "wall-time bound of each run, s (default 900)");
 
+  ScalingOptions sc;
+  CLI::App* scaling = bench->add_subcommand("scaling", "cost against bed size: the case's die bed scaled to N granules");
+  scaling->add_option("case", sc.case_path, "a cylindrical-die case (default cases/mcc_die.toml)");
+  scaling->add_option("--set", sc.sets, "override a case key before scaling: section.key=value (repeatable)");
+  scaling->add_option("--particles", sc.particles, "granule counts (default 1000,4000,16000)")->delimiter(',');
+  scaling->add_option("--increments", sc.increments, "the first increments of the case's schedule (default 4)");
+  scaling->add_option("--threads", sc.threads, "OpenMP thread counts per N, e.g. 1,2 (default: OMP_NUM_THREADS or all cores)")->delimiter(',');
+  scaling->add_option("--max-seconds", sc.max_seconds, "wall-time bound of each run, s (default 1800)");
+  scaling->add_option("--out", sc.out_dir, "folder for the beds and runs (default: a temporary one)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -101,6 +113,12 @@ int run_cli(int argc, char** argv) {
   try {
     if (*run) return run_command(case_path, out, sets);
     if (*work) return run_work_precision(wp, std::cout).reference_status == "converged" ? 0 : 1;
+    if (*scaling) {
+      const ScalingReport r = run_scaling(sc, std::cout);
+      const bool all = std::all_of(r.rows.begin(), r.rows.end(),
+                                   [](const ScalingRow& row) { return row.status == "converged"; });
+      return all ? 0 : 1;
+    }
     if (*bench) return run_stability(stability, std::cout).failures == 0 ? 0 : 1;
     return verify_command(dir);
   } catch (const InputError& e) {
