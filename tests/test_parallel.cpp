@@ -93,6 +93,7 @@ TEST_CASE("parallel kernels: a squeezed die bed gives the same bits with 1 and 2
   // The demo's granules, 150 of them in a die scaled to keep the demo's aspect ratio, poured,
   // then squeezed affinely to 70 % of the bed height (D ≈ 0.77) so that the state update makes contacts impinge.
   constexpr int kGranules = 150;
+  static_assert(kGranules >= kMinParallelParticles, "a smaller bed runs on one thread");
   const double radius = 5.0e-3 * std::cbrt(kGranules / 1000.0);
   const CaseSpec spec = read_case(std::string(ETS_SOURCE_DIR) + "/cases/mcc_die.toml",
                                   {"particles.count=" + std::to_string(kGranules),
@@ -178,5 +179,6 @@ TEST_CASE("parallel kernels: a compressed lattice in a box gives the same bits",
     s.R.push_back(s.bed.R0[i] * 1.3 * test::uniform(rng, 0.97, 1.03));
     s.P.push_back(test::uniform(rng, 0.8, 1.5));
   }
+  REQUIRE(s.bed.size() >= kMinParallelParticles);  // a smaller bed runs on one thread
   check_mechanics(s.data(), s.bed.x, s.bed.size() / 2);
 }

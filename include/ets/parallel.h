@@ -17,6 +17,11 @@ int thread_count();
 /// a no-op without OpenMP.
 void set_thread_count(int threads);
 
+/// Beds smaller than this run each kernel on one thread (an OpenMP `if` clause): their
+/// evaluation takes tens of µs, about what waking a sleeping thread costs, and on a machine
+/// whose cores are shared a region's closing barrier can wait a whole time slice.
+inline constexpr int kMinParallelParticles = 64;
+
 /// first = min(first, i), atomically: the first failed particle of a parallel loop, whose
 /// serial reduction stops there (later particles may then be skipped).
 inline void lower_to(std::atomic<int>& first, int i) {

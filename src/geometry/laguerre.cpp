@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "ets/geometry/cell.h"
+#include "ets/parallel.h"
 
 namespace ets {
 
@@ -87,7 +88,7 @@ LaguerreCells laguerre_cells(const std::vector<Vec3>& x, const std::vector<doubl
   // Each cell is clipped on its own and written to its own slots: parallel, and the same bits
   // for every thread count (the triangulation above is built by one thread).
   const int count = static_cast<int>(n);
-#pragma omp parallel for schedule(dynamic, 16)
+#pragma omp parallel for schedule(dynamic, 16) if (count >= kMinParallelParticles)
   for (int i = 0; i < count; ++i) {
     if (!present[i]) continue;
     const ConvexPolyhedron cell =

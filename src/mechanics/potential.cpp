@@ -11,15 +11,6 @@
 #include "ets/parallel.h"
 
 namespace ets {
-namespace {
-
-// The term face jk of C_j adds to f_j; it adds the opposite to f_k.
-struct PairTerm {
-  int k;
-  Vec3 on_j;
-};
-
-}  // namespace
 
 VolumeFeedback volume_feedback(const PotentialData& data, int i) {
   if (!data.feedback) return {};
@@ -35,14 +26,17 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
   out.force.assign(n, Vec3::Zero());
   const ContactPlanes contacts(*data.container, *data.R0, *data.R, x);
 
-  // The geometry of each particle in parallel, each into its own slot; the sums below then run
-  // serially in index order, as a single thread would, so the result has the same bits for
-  // every thread count. A particle beyond the first invalid one is not needed (the serial
-  // sums stop there) and is skipped once that one is known.
+  // One parallel region (each region ends in a barrier, which costs a time slice when another
+  // process holds a core): first the geometry of each particle into its own slot, then the
+  // magnitude each of its faces adds to F̄ (0: none), which needs the faces of its neighbours.
+  // The sums below then run serially in index order, as a single thread would, so the result
+  // has the same bits for every thread count. A particle beyond the first invalid one is not
+  // needed (the serial sums stop there) and is skipped once that one is known.
   std::vector<ParticleForces> per(n);
   std::vector<char> ok(n, 1), impinged(n, 0);
+  std::vector<std::vector<double>> magnitude(n);
   std::atomic<int> first_invalid{n};
-#pragma omp parallel
+#pragma omp parallel if (n >= kMinParallelParticles)
   {
     std::vector<ClipPlane> planes;
 #pragma omp for schedule(dynamic, 16)
@@ -61,50 +55,62 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       impinged[i] = ball.impinged;
       per[i] = particle_forces(ball, x[i], x, P[i], volume_feedback(data, i));
     }
+    // (the barrier of the loop above makes every slot and first_invalid visible here)
+    // A wall face: its own term. A pair: its force on the lower index from faces jk and kj
+    // together, at the face of the lower index (or at the only face, where one cell has it).
+    if (first_invalid.load(std::memory_order_relaxed) == n) {
+#pragma omp for schedule(dynamic, 32)
+      for (int i = 0; i < n; ++i) {
+        const std::vector<FaceTerm>& faces = per[i].faces;
+        magnitude[i].assign(faces.size(), 0.0);
+        for (std::size_t f = 0; f < faces.size(); ++f) {
+          const FaceTerm& t = faces[f];
+          if (is_wall_id(t.id)) {
+            magnitude[i][f] = t.on_i.norm();
+            continue;
+          }
+          const std::vector<FaceTerm>& other = per[t.id].faces;
+          const auto back = std::find_if(other.begin(), other.end(),
+                                         [&](const FaceTerm& u) { return u.id == i; });
+          if (back != other.end() && t.id < i) continue;  // counted from the lower index
+          magnitude[i][f] = (back != other.end() ? Vec3(t.on_i - back->on_i) : t.on_i).norm();
+        }
+      }
+    }
+  }
+  if (first_invalid.load() < n) {  // the serial sums stop at the first invalid particle
+    for (int i = 0; ok[i]; ++i) out.impinged += impinged[i];
+    out.valid = false;
+    out.energy = std::numeric_limits<double>::infinity();
+    return out;
   }
 
-  std::vector<std::vector<PairTerm>> pairs(n);
+  // The sums, serially in index order (walls first, then pairs, as the terms are defined).
   double sum_force = 0.0;
   for (int i = 0; i < n; ++i) {
-    if (!ok[i]) {
-      out.valid = false;
-      out.energy = std::numeric_limits<double>::infinity();
-      return out;
-    }
     out.impinged += impinged[i];
     const ParticleForces& pf = per[i];
     out.energy += pf.energy;
-    for (const FaceTerm& t : pf.faces) {
+    for (std::size_t f = 0; f < pf.faces.size(); ++f) {
+      const FaceTerm& t = pf.faces[f];
       out.force[i] += t.on_i;
       if (is_wall_id(t.id)) {
         out.wall_force[static_cast<int>(wall_of(t.id))] += t.pressure_area;
-        const double magnitude = t.on_i.norm();
-        if (magnitude > 0.0) {
-          sum_force += magnitude;
+        if (magnitude[i][f] > 0.0) {
+          sum_force += magnitude[i][f];
           ++out.contacts;
         }
         continue;
       }
       out.force[t.id] -= t.on_i;
-      pairs[i].push_back({t.id, t.on_i});
     }
   }
-
-  // Pair forces for F̄: the force on the lower index from faces jk and kj together.
-  for (int i = 0; i < n; ++i) {
-    for (const PairTerm& t : pairs[i]) {
-      const auto& other = pairs[t.k];
-      const auto back = std::find_if(other.begin(), other.end(),
-                                     [&](const PairTerm& u) { return u.k == i; });
-      if (back != other.end() && t.k < i) continue;  // counted from the lower index
-      const Vec3 on_i = back != other.end() ? Vec3(t.on_j - back->on_j) : t.on_j;
-      const double magnitude = on_i.norm();
-      if (magnitude > 0.0) {
-        sum_force += magnitude;
+  for (int i = 0; i < n; ++i)
+    for (std::size_t f = 0; f < per[i].faces.size(); ++f)
+      if (!is_wall_id(per[i].faces[f].id) && magnitude[i][f] > 0.0) {
+        sum_force += magnitude[i][f];
         ++out.contacts;
       }
-    }
-  }
 
   if (data.body_force) {
     for (int i = 0; i < n; ++i) {

@@ -149,7 +149,7 @@ StiffnessResult stiffness_matrix(const PotentialData& data, const std::vector<Ve
   std::vector<Triplets> blocks(n);
   std::vector<char> differenced(n, 0), failed(n, 0);
   std::atomic<int> first_failed{n};
-#pragma omp parallel
+#pragma omp parallel if (n >= kMinParallelParticles)
   {
     std::vector<Vec3> work = x;  // perturbed in place by the differences, restored after each
     std::vector<ClipPlane> planes;

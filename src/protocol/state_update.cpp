@@ -8,6 +8,7 @@
 #include "ets/geometry/ball_clip.h"
 #include "ets/geometry/ball_radius.h"
 #include "ets/geometry/cell.h"
+#include "ets/parallel.h"
 #include "ets/geometry/laguerre.h"
 #include "ets/model/pressure_law.h"
 #include "ets/model/volume_law.h"
@@ -79,7 +80,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
   // Each particle in parallel into its own slots; the largest changes are taken serially
   // after, in index order (the same bits for every thread count).
   std::vector<double> change(count), volume_change(count);
-#pragma omp parallel for schedule(dynamic, 16)
+#pragma omp parallel for schedule(dynamic, 16) if (count >= kMinParallelParticles)
   for (int i = 0; i < count; ++i) {
     const double V = cells.volume[i];
     const double V0 = initial_volume(bed.R0[i]);

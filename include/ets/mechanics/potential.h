@@ -13,7 +13,9 @@ namespace ets {
 
 /// Everything one evaluation at positions x gives.
 struct PotentialResult {
-  bool valid = true;            ///< false when a centre left its cell or the container
+  /// false when a centre left its cell or the container; the forces, wall forces and F̄ are
+  /// then not computed (zero), and `impinged` counts the particles before the first invalid one.
+  bool valid = true;
   /// Π + Σ_i P̄_i·4πR_i³/3 = Σ_i P̄_i (4πR_i³/3 − vol Ω_i), J (+inf when not valid): Π up to
   /// a constant of the pass, computed from the removed volumes so that the small energy
   /// differences a line search compares are not lost to the large constant.
