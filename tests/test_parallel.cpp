@@ -180,5 +180,5 @@ TEST_CASE("parallel kernels: a compressed lattice in a box gives the same bits",
     s.P.push_back(test::uniform(rng, 0.8, 1.5));
   }
   REQUIRE(s.bed.size() >= kMinParallelParticles);  // a smaller bed runs on one thread
-  check_mechanics(s.data(), s.bed.x, s.bed.size() / 2);
+  check_mechanics(s.data(), s.bed.x, s.bed.size() / 4);
 }

@@ -108,6 +108,7 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
   report.threads = threads;
   for (int N : Ns) {
     // The bed: filled once (with the default thread count) and handed to every run as a file.
+    set_thread_count(saved_threads);
     const double radius = base.container.radius * std::cbrt(static_cast<double>(N) / base.particles.count);
     std::vector<std::string> sets = o.sets;
     sets.push_back("particles.count=" + std::to_string(N));

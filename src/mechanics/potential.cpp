@@ -27,14 +27,21 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
   const ContactPlanes contacts(*data.container, *data.R0, *data.R, x);
 
   // One parallel region (each region ends in a barrier, which costs a time slice when another
-  // process holds a core): first the geometry of each particle into its own slot, then the
-  // magnitude each of its faces adds to F̄ (0: none), which needs the faces of its neighbours.
-  // The sums below then run serially in index order, as a single thread would, so the result
-  // has the same bits for every thread count. A particle beyond the first invalid one is not
+  // process holds a core): first the geometry of each particle into its own slot, then each
+  // particle's force, gathered from its own faces and its neighbours' in the order a serial
+  // loop over cells adds them, and the magnitude each of its faces adds to F̄ (0: none). The
+  // sums below run serially in index order. So the result has the same bits for every thread
+  // count. A particle beyond the first invalid one is not
   // needed (the serial sums stop there) and is skipped once that one is known.
   std::vector<ParticleForces> per(n);
   std::vector<char> ok(n, 1), impinged(n, 0);
   std::vector<std::vector<double>> magnitude(n);
+  struct Incoming {
+    int cell;         // the cell j whose face acts on the particle
+    const Vec3* on;   // that face's term on j (the particle gets −on)
+  };
+  std::vector<int> incoming_start(n + 1, 0);
+  std::vector<Incoming> incoming;
   std::atomic<int> first_invalid{n};
 #pragma omp parallel if (n >= kMinParallelParticles)
   {
@@ -56,11 +63,36 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       per[i] = particle_forces(ball, x[i], x, P[i], volume_feedback(data, i));
     }
     // (the barrier of the loop above makes every slot and first_invalid visible here)
-    // A wall face: its own term. A pair: its force on the lower index from faces jk and kj
-    // together, at the face of the lower index (or at the only face, where one cell has it).
     if (first_invalid.load(std::memory_order_relaxed) == n) {
+#pragma omp single
+      {
+        // The faces of other cells that act on each particle, grouped by that particle and in
+        // ascending order of the cell that has them: the order in which a serial loop over
+        // cells subtracts them from its force.
+        for (int j = 0; j < n; ++j)
+          for (const FaceTerm& t : per[j].faces)
+            if (!is_wall_id(t.id)) ++incoming_start[t.id + 1];
+        for (int k = 0; k < n; ++k) incoming_start[k + 1] += incoming_start[k];
+        incoming.resize(incoming_start[n]);
+        std::vector<int> next(incoming_start.begin(), incoming_start.end() - 1);
+        for (int j = 0; j < n; ++j)
+          for (const FaceTerm& t : per[j].faces)
+            if (!is_wall_id(t.id)) incoming[next[t.id]++] = {j, &t.on_i};
+      }
 #pragma omp for schedule(dynamic, 32)
       for (int i = 0; i < n; ++i) {
+        // f_i as a serial loop over cells adds it: minus the terms of the cells j < i that
+        // have a face towards i, plus the terms of i's own faces, minus those of cells j > i.
+        Vec3 force = Vec3::Zero();
+        int s = incoming_start[i];
+        for (; s < incoming_start[i + 1] && incoming[s].cell < i; ++s) force -= *incoming[s].on;
+        for (const FaceTerm& t : per[i].faces) force += t.on_i;
+        for (; s < incoming_start[i + 1]; ++s) force -= *incoming[s].on;
+        out.force[i] = force;
+
+        // A wall face adds its own term to F̄; a pair its force on the lower index from faces
+        // jk and kj together, at the face of the lower index (or at the only face, where one
+        // cell has it).
         const std::vector<FaceTerm>& faces = per[i].faces;
         magnitude[i].assign(faces.size(), 0.0);
         for (std::size_t f = 0; f < faces.size(); ++f) {
@@ -85,7 +117,7 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
     return out;
   }
 
-  // The sums, serially in index order (walls first, then pairs, as the terms are defined).
+  // The remaining sums, serially in index order (F̄: walls first, then pairs).
   double sum_force = 0.0;
   for (int i = 0; i < n; ++i) {
     out.impinged += impinged[i];
@@ -93,16 +125,12 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
     out.energy += pf.energy;
     for (std::size_t f = 0; f < pf.faces.size(); ++f) {
       const FaceTerm& t = pf.faces[f];
-      out.force[i] += t.on_i;
-      if (is_wall_id(t.id)) {
-        out.wall_force[static_cast<int>(wall_of(t.id))] += t.pressure_area;
-        if (magnitude[i][f] > 0.0) {
-          sum_force += magnitude[i][f];
-          ++out.contacts;
-        }
-        continue;
+      if (!is_wall_id(t.id)) continue;
+      out.wall_force[static_cast<int>(wall_of(t.id))] += t.pressure_area;
+      if (magnitude[i][f] > 0.0) {
+        sum_force += magnitude[i][f];
+        ++out.contacts;
       }
-      out.force[t.id] -= t.on_i;
     }
   }
   for (int i = 0; i < n; ++i)
