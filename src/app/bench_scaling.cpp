@@ -160,6 +160,7 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
         row.seconds_per_increment = row.seconds / s.increments_done;
         row.evaluations_per_increment = static_cast<double>(s.evaluations) / s.increments_done;
       }
+      if (s.evaluations > 0) row.seconds_per_evaluation = row.seconds / s.evaluations;
       row.tessellation_share = row.seconds > 0.0 ? s.seconds.tessellation / row.seconds : 0.0;
       row.peak_rss_mb = peak_rss_mb();
       if (t == 0) first_seconds = row.seconds_per_increment;
@@ -167,10 +168,11 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
       char line[240];
       std::snprintf(line, sizeof line,
                     "  %6d granules  %2d threads  %s  %d increments  %9.3f s/increment  %8.1f "
-                    "evaluations/increment  tessellation %4.1f %%  peak RSS %7.1f MiB (%.1f kiB/granule)"
-                    "  speed-up %.2f\n",
+                    "evaluations/increment  %7.3f ms/evaluation  tessellation %4.1f %%  peak RSS %7.1f "
+                    "MiB (%.1f kiB/granule)  speed-up %.2f\n",
                     N, row.threads, row.status.c_str(), row.increments_done, row.seconds_per_increment,
-                    row.evaluations_per_increment, 100.0 * row.tessellation_share, row.peak_rss_mb,
+                    row.evaluations_per_increment, 1e3 * row.seconds_per_evaluation,
+                    100.0 * row.tessellation_share, row.peak_rss_mb,
                     1024.0 * row.peak_rss_mb / N, row.speedup);
       out << line << std::flush;
       report.rows.push_back(row);
@@ -178,16 +180,19 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
   }
   set_thread_count(saved_threads);
 
-  out << "fitted exponent of s/increment against N (least squares, log-log):";
+  out << "fitted exponent against N (least squares, log-log), s/increment | s/evaluation:";
   for (int t : threads) {
-    std::vector<double> x, y;
+    std::vector<double> x, y, z;
     for (const ScalingRow& r : report.rows)
       if (r.threads == t && r.increments_done > 0) {
         x.push_back(r.particles);
         y.push_back(r.seconds_per_increment);
+        z.push_back(r.seconds_per_evaluation);
       }
     report.exponents.push_back(loglog_slope(x, y));
-    out << "  " << t << (t == 1 ? " thread " : " threads ") << num(report.exponents.back());
+    report.evaluation_exponents.push_back(loglog_slope(x, z));
+    out << "  " << t << (t == 1 ? " thread " : " threads ") << num(report.exponents.back()) << " | "
+        << num(report.evaluation_exponents.back());
   }
   out << "\n";
   return report;

@@ -42,6 +42,7 @@ TEST_CASE("bench scaling on tiny beds: rows, exponent, speed-up", "[app][scaling
     CHECK(row.increments_done == 1);
     CHECK(row.seconds_per_increment > 0.0);
     CHECK(row.evaluations_per_increment >= 1.0);
+    CHECK(row.seconds_per_evaluation > 0.0);
     CHECK((row.tessellation_share > 0.0 && row.tessellation_share < 1.0));
     CHECK(row.peak_rss_mb > 0.0);
     CHECK(std::isfinite(row.speedup));
@@ -54,6 +55,8 @@ TEST_CASE("bench scaling on tiny beds: rows, exponent, speed-up", "[app][scaling
   REQUIRE(r.exponents.size() == 2);
   CHECK(std::isfinite(r.exponents[0]));
   CHECK(std::isfinite(r.exponents[1]));
+  REQUIRE(r.evaluation_exponents.size() == 2);
+  CHECK(std::isfinite(r.evaluation_exponents[0]));
   CHECK(out.str().find("fitted exponent") != std::string::npos);
 }
 

@@ -4,9 +4,10 @@
 // bed keeps the case's aspect ratio) and runs the first `increments` of the case's own load
 // schedule (loading.increments steps towards loading.target_solid_fraction), i.e. a run of
 // `increments` steps to the solid fraction that the case reaches after them. Prints per N and
-// thread count: seconds per increment, potential evaluations per increment, the tessellation's
-// share of the compaction, peak RSS, and the OpenMP speed-up over the first thread count; last
-// the least-squares exponent of seconds per increment against N (log-log), per thread count.
+// thread count: seconds per increment, potential evaluations per increment, seconds per
+// evaluation, the tessellation's share of the compaction, peak RSS, and the OpenMP speed-up over
+// the first thread count; last the least-squares exponents of seconds per increment and per
+// evaluation against N (log-log), per thread count.
 //
 // Peak RSS is the process's high-water mark (getrusage), so the Ns run in increasing order and
 // each row's figure is the peak of that N's fill and runs (earlier, smaller Ns peak lower).
@@ -38,6 +39,9 @@ struct ScalingRow {
   /// without reading the bed and writing results.
   double seconds = 0.0;
   double seconds_per_increment = 0.0, evaluations_per_increment = 0.0;
+  /// Compaction seconds over potential evaluations: the kernels' cost, free of how many
+  /// evaluations a bed's rearrangements take.
+  double seconds_per_evaluation = 0.0;
   double tessellation_share = 0.0;  ///< CGAL cells over the compaction time, in [0, 1]
   double peak_rss_mb = 0.0;       ///< process high-water mark after this run, MiB
   double speedup = 1.0;           ///< seconds of the first thread count over this one's
@@ -48,6 +52,7 @@ struct ScalingReport {
   /// Per thread count (in the order of ScalingOptions::threads): the fitted exponent b of
   /// seconds per increment ≈ a·N^b; NaN with fewer than two Ns that completed an increment.
   std::vector<double> exponents;
+  std::vector<double> evaluation_exponents;  ///< the same for seconds per evaluation
   std::vector<int> threads;       ///< the thread counts the exponents belong to
 };
 
