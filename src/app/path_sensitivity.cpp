@@ -13,6 +13,7 @@
 #include "ets/app/scan_grid.h"
 #include "ets/error.h"
 #include "ets/io/case_file.h"
+#include "ets/parallel.h"
 #include "ets/protocol/warm_start.h"
 
 namespace ets {
@@ -77,7 +78,12 @@ PathSensitivity path_sensitivity(const SharedBed& bed, const std::vector<std::st
   std::vector<std::vector<CurveRow>> rows(names.size());
   s.perturbed.resize(names.size());
   std::atomic<int> next{0};
+  std::vector<std::thread> threads;
+  const int n = std::max(1, std::min<int>(jobs, static_cast<int>(names.size())));
+  // The cores are shared between the perturbed paths run at once and the kernels of each.
+  const int all_threads = thread_count(), inner = std::max(1, all_threads / n);
   auto worker = [&] {
+    set_thread_count(inner);
     for (int j; (j = next++) < static_cast<int>(names.size());) {
       std::ostringstream quiet;  // the base path printed the increments
       CaseResult r = compact_case(cases[j], make_initial_bed(cases[j]), quiet, nullptr, &path);
@@ -85,11 +91,10 @@ PathSensitivity path_sensitivity(const SharedBed& bed, const std::vector<std::st
       s.perturbed[j] = r.summary;
     }
   };
-  std::vector<std::thread> threads;
-  const int n = std::max(1, std::min<int>(jobs, static_cast<int>(names.size())));
   for (int t = 1; t < n; ++t) threads.emplace_back(worker);
   worker();
   for (std::thread& t : threads) t.join();
+  set_thread_count(all_threads);
   s.seconds_perturbed = seconds_since(t0);
 
   // dP/dθ at the same walls: the k-th reported increments of both paths, when their punch

@@ -15,6 +15,7 @@
 #include "ets/error.h"
 #include "ets/io/case_file.h"
 #include "ets/io/plot.h"
+#include "ets/parallel.h"
 #include "ets/protocol/warm_start.h"
 
 namespace ets {
@@ -128,7 +129,10 @@ ScanReport run_scan(const ScanOptions& o, std::ostream& out) {
   ScanReport report;
   std::mutex mutex;
   std::atomic<int> next{0};
+  // The cores are shared between the chains run at once and the OpenMP kernels of each.
+  const int all_threads = thread_count(), inner = std::max(1, all_threads / jobs);
   auto worker = [&] {
+    set_thread_count(inner);
     for (int c; (c = next++) < static_cast<int>(mine.size());) {
       RecordedPath parent;  // only the chain's previous point is kept
       for (std::size_t k = 0; k < mine[c].size(); ++k) {
@@ -162,6 +166,7 @@ ScanReport run_scan(const ScanOptions& o, std::ostream& out) {
   for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
   worker();
   for (std::thread& t : threads) t.join();
+  set_thread_count(all_threads);
 
   std::sort(report.rows.begin(), report.rows.end(),
             [](const ScanRow& a, const ScanRow& b) { return a.point < b.point; });
