@@ -22,8 +22,10 @@ demo: build
 	if [ $$rc -eq 1 ]; then echo "demo: the run stopped short; see results/mcc_die/summary.json"; fi; \
 	[ $$rc -le 1 ]
 
+# ctest runs $(JOBS) test processes at once: each kernel on one thread, so that they do not
+# wait on each other's cores (the [parallel] test sets its own thread counts).
 test: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	cd $(BUILD) && OMP_NUM_THREADS=1 ctest --output-on-failure -j $(JOBS)
 
 clean:
 	rm -rf $(BUILD)
