@@ -279,6 +279,11 @@ class IncrementSolver {
                                  nullptr, force_floor(options_.tolerance) * fallback_force()};
       const PotentialResult r = evaluate_potential(report, bed.x);
       summary_.seconds_geometry += seconds_since(t1);
+      if (!r.valid) {  // its residual ratio (0) would pass any test
+        a.message = "the updated state has no valid potential (a centre outside its cell) in pass " +
+                    std::to_string(pass);
+        return a;
+      }
       measure(container, totals_, r, a.row);
       a.row.stagger_change = up.change;
       if (options_.stagger == Stagger::Lagged ||
