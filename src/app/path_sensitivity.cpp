@@ -39,6 +39,29 @@ double material_parameter(const Material& m, const std::string& name) {
   throw InputError("--params", "--params", name, "one of hardness, bulk_modulus, alpha, beta, porosity");
 }
 
+Perturbation perturbation(const CaseSpec& base, const std::string& name, double epsilon) {
+  const double theta = material_parameter(base.material, name);
+  const double magnitude = theta != 0.0 ? epsilon * std::abs(theta) : epsilon;
+  auto with_step = [&](double h) {
+    Perturbation p;
+    p.step = h;
+    p.overrides = {"material." + name + "=" + toml_number(theta + h)};
+    // φ0 sets the solid volume, so a target D puts the final walls elsewhere: the perturbed
+    // path gets the target that keeps the base's walls (D scales with 1 − φ0), so that its
+    // increments start from the base solution at the same punch positions.
+    if (name == "porosity" && base.loading.control == Control::Displacement)
+      p.overrides.push_back("loading.target_solid_fraction=" +
+                            toml_number(base.loading.target_solid_fraction * (1.0 - theta - h) / (1.0 - theta)));
+    parse_case(base.text, base.path, p.overrides);  // throws when θ + h breaks a constraint
+    return p;
+  };
+  try {
+    return with_step(magnitude);
+  } catch (const InputError&) {
+    return with_step(-magnitude);  // at a constraint's edge (κ ≈ β·H̄): the backward difference
+  }
+}
+
 PathSensitivity path_sensitivity(const SharedBed& bed, const std::vector<std::string>& overrides,
                                  const std::vector<std::string>& names, double epsilon, int jobs,
                                  std::ostream& progress, const WarmStart* base_start,
@@ -49,18 +72,11 @@ PathSensitivity path_sensitivity(const SharedBed& bed, const std::vector<std::st
   // Every perturbed case is parsed (and so validated) before the base path runs.
   std::vector<CaseSpec> cases;
   for (const std::string& name : names) {
-    const double theta = material_parameter(base.material, name);
-    const double h = theta != 0.0 ? epsilon * std::abs(theta) : epsilon;
-    s.values.push_back(theta);
-    s.steps.push_back(h);
+    const Perturbation p = perturbation(base, name, epsilon);
+    s.values.push_back(material_parameter(base.material, name));
+    s.steps.push_back(p.step);
     std::vector<std::string> o = overrides;
-    o.push_back("material." + name + "=" + toml_number(theta + h));
-    // φ0 sets the solid volume, so a target D puts the final walls elsewhere: the perturbed
-    // path gets the target that keeps the base's walls (D scales with 1 − φ0), so that its
-    // increments start from the base solution at the same punch positions.
-    if (name == "porosity" && base.loading.control == Control::Displacement)
-      o.push_back("loading.target_solid_fraction=" +
-                  toml_number(base.loading.target_solid_fraction * (1.0 - theta - h) / (1.0 - theta)));
+    o.insert(o.end(), p.overrides.begin(), p.overrides.end());
     cases.push_back(parse_case(bed.case_text, bed.case_path, o));
   }
 

@@ -53,11 +53,7 @@ std::string sensitivity_csv(const PathSensitivity& s) {
 PathSensitivity run_sensitivity(const SensitivityOptions& o, std::ostream& out) {
   o.validate();
   const CaseSpec base = read_case(o.case_path, o.sets);
-  for (const std::string& name : o.params) {  // θ + h must be a valid material before any run
-    const double theta = material_parameter(base.material, name);
-    const double h = theta != 0.0 ? o.epsilon * std::abs(theta) : o.epsilon;
-    parse_case(base.text, base.path, {"material." + name + "=" + toml_number(theta + h)});
-  }
+  for (const std::string& name : o.params) perturbation(base, name, o.epsilon);  // valid before any run
   const SharedBed bed = write_shared_bed(base, o.out_dir);
   const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   out << "sensitivity: " << o.case_path << ", " << bed.particles << " granules, epsilon "

@@ -115,9 +115,14 @@ TEST_CASE("sensitivity: bad parameters rejected before any run", "[app][sensitiv
   o.params = {"hardness"};
   o.epsilon = 0.0;
   CHECK_THROWS_AS(ets::run_sensitivity(o, log), ets::InputError);
-  // θ(1 + ε) must satisfy the constraints: κ = β·H̄·(1 + 1e-4) breaks κ > β·H̄ once H̄ grows 1e-3.
-  o.epsilon = 1e-3;
-  o.sets = {"material.bulk_modulus=3.0003e8"};
+  // At κ = β·H̄·(1 + 1e-4), H̄(1 + 1e-3) breaks κ > β·H̄: the step turns backward.
+  const ets::CaseSpec edge = ets::read_case(o.case_path, {"material.bulk_modulus=3.0003e8"});
+  CHECK(ets::perturbation(edge, "hardness", 1e-3).step == Approx(-1e5));
+  CHECK(ets::perturbation(edge, "bulk_modulus", 1e-3).step == Approx(3.0003e5));
+  // β = 1.0001 with κ = β·H̄·(1 + 1e-5): β(1 + 1e-3) breaks κ > β·H̄ and β(1 − 1e-3) breaks
+  // β > 1, so β has no valid neighbour; rejected before any run.
+  o.params = {"beta"};
+  o.sets = {"material.beta=1.0001", "material.bulk_modulus=1.000110001e8"};
   CHECK_THROWS_AS(ets::run_sensitivity(o, log), ets::InputError);
   CHECK(!fs::exists(fs::path(o.out_dir) / "bed.csv"));
 }

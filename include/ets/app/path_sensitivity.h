@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ets/app/shared_bed.h"
+#include "ets/io/case_spec.h"
 #include "ets/io/results.h"
 #include "ets/io/summary.h"
 #include "ets/model/material.h"
@@ -30,6 +31,16 @@ double material_parameter(const Material& m, const std::string& name);
 /// the default tolerance 1e-6 both are ~1e-3 (docs/numerics.md, measured).
 constexpr double kSensitivityEpsilon = 1e-3;
 
+/// The perturbed case of θ: the step h (+ε|θ|, or −ε|θ| when θ + ε|θ| breaks a constraint of
+/// the material, e.g. H̄ at κ/β: a backward difference) and the --set overrides that make it
+/// (for φ0 also the target that keeps the base's walls). Throws InputError when neither θ + h
+/// nor θ − h is valid.
+struct Perturbation {
+  double step = 0.0;
+  std::vector<std::string> overrides;
+};
+Perturbation perturbation(const CaseSpec& base, const std::string& name, double epsilon);
+
 struct PathSensitivity {
   std::vector<CurveRow> base;               ///< the base path's rows
   RunSummary base_summary;
@@ -43,9 +54,8 @@ struct PathSensitivity {
 };
 
 /// Runs the base case `overrides` on the shared bed (warm-started from `base_start` when
-/// given; its states are recorded into `base_record` when given), then the perturbed paths,
-/// `jobs` at a time. Progress lines go to `progress`. Throws InputError when θ + h violates a
-/// constraint of the material.
+/// given; its states are recorded into `base_record` when given), then the perturbed paths
+/// (perturbation()), `jobs` at a time. Progress lines go to `progress`.
 PathSensitivity path_sensitivity(const SharedBed& bed, const std::vector<std::string>& overrides,
                                  const std::vector<std::string>& names, double epsilon, int jobs,
                                  std::ostream& progress, const WarmStart* base_start = nullptr,
