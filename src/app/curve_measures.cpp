@@ -7,10 +7,15 @@ namespace ets {
 
 std::optional<double> pressure_at(const std::vector<CurveRow>& rows, double D) {
   if (rows.empty()) return std::nullopt;
-  std::vector<CurveRow> r = rows;
-  std::stable_sort(r.begin(), r.end(), [](const CurveRow& a, const CurveRow& b) {
-    return a.solid_fraction < b.solid_fraction;
-  });
+  auto by_D = [](const CurveRow& a, const CurveRow& b) { return a.solid_fraction < b.solid_fraction; };
+  // A displacement-controlled curve is already in order: only another one is copied and sorted
+  // (callers ask once per row of another curve or per measured point).
+  std::vector<CurveRow> sorted;
+  if (!std::is_sorted(rows.begin(), rows.end(), by_D)) {
+    sorted = rows;
+    std::stable_sort(sorted.begin(), sorted.end(), by_D);
+  }
+  const std::vector<CurveRow>& r = sorted.empty() ? rows : sorted;
   if (!(D >= r.front().solid_fraction && D <= r.back().solid_fraction)) return std::nullopt;
   const auto hi = std::lower_bound(r.begin(), r.end(), D, [](const CurveRow& row, double d) {
     return row.solid_fraction < d;
