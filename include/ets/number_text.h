@@ -5,6 +5,9 @@
 
 namespace ets {
 
+/// Significant digits of tables compared byte for byte (scan.csv, sensitivity.csv).
+inline constexpr int kTableDigits = 12;
+
 /// v with `digits` significant digits (%.<digits>g): 6 to recognise a value in a message, 12 for
 /// tables that are compared byte for byte (the same on every machine with IEEE doubles).
 inline std::string format_g(double v, int digits = 6) {

@@ -12,9 +12,8 @@
 namespace ets {
 namespace {
 
-std::string num12(double v) { return format_g(v, 12); }  // table digits
 
-std::string opt(const std::optional<double>& v) { return v ? num12(*v) : std::string(); }
+std::string opt(const std::optional<double>& v) { return v ? format_g(*v, kTableDigits) : std::string(); }
 
 /// A CSV field: quoted when it holds a comma, quote or line break.
 std::string field(const std::string& s) {
@@ -53,14 +52,14 @@ std::string scan_csv(const std::vector<GridAxis>& axes, std::vector<ScanRow> row
          "final_die_wall_pressure,final_residual_ratio,increments,iterations,evaluations,warm_starts,message\n";
   for (const ScanRow& r : rows) {
     out += std::to_string(r.point);
-    for (double v : r.values) out += "," + num12(v);
+    for (double v : r.values) out += "," + format_g(v, kTableDigits);
     out += "," + r.status;
     for (std::size_t k = 0; k < std::size(kScanSolidFractions); ++k)
       out += "," + (k < r.pressure.size() ? opt(r.pressure[k]) : std::string());
     out += "," + opt(r.heckel_yield_pressure);
     if (r.final)
-      out += "," + num12(r.final->solid_fraction) + "," + num12(r.final->upper_punch_pressure) + "," +
-             num12(r.final->die_wall_pressure) + "," + num12(r.final->residual_ratio);
+      out += "," + format_g(r.final->solid_fraction, kTableDigits) + "," + format_g(r.final->upper_punch_pressure, kTableDigits) + "," +
+             format_g(r.final->die_wall_pressure, kTableDigits) + "," + format_g(r.final->residual_ratio, kTableDigits);
     else
       out += ",,,,";
     out += "," + std::to_string(r.increments) + "," + std::to_string(r.iterations) + "," +
@@ -73,7 +72,7 @@ std::string scan_csv(const std::vector<GridAxis>& axes, std::vector<ScanRow> row
 std::string scan_costs_csv(std::vector<ScanRow> rows) {
   by_point(rows);
   std::string out = "point,seconds\n";
-  for (const ScanRow& r : rows) out += std::to_string(r.point) + "," + num12(r.seconds) + "\n";
+  for (const ScanRow& r : rows) out += std::to_string(r.point) + "," + format_g(r.seconds, kTableDigits) + "\n";
   return out;
 }
 

@@ -5,11 +5,11 @@
 #include <filesystem>
 #include <ostream>
 #include <set>
-#include <thread>
 
 #include "ets/app/scan_grid.h"
 #include "ets/app/shared_bed.h"
 #include "ets/error.h"
+#include "ets/parallel.h"
 #include "ets/number_text.h"
 #include "ets/io/case_file.h"
 #include "ets/io/results.h"
@@ -17,7 +17,6 @@
 namespace ets {
 namespace {
 
-std::string num12(double v) { return format_g(v, 12); }
 
 }  // namespace
 
@@ -28,7 +27,7 @@ void SensitivityOptions::validate() const {
     material_parameter(Material{}, p);  // throws on an unknown name
     if (!seen.insert(p).second) throw InputError("sensitivity", "--params", p, "each parameter once");
   }
-  if (!(epsilon > 0.0 && epsilon <= 0.1)) throw InputError("sensitivity", "--epsilon", num12(epsilon), "a relative step in (0, 0.1]");
+  if (!(epsilon > 0.0 && epsilon <= 0.1)) throw InputError("sensitivity", "--epsilon", format_g(epsilon), "a relative step in (0, 0.1]");
   if (jobs < 0) throw InputError("sensitivity", "--jobs", std::to_string(jobs), "an integer >= 0 (0: all cores)");
   if (out_dir.empty()) throw InputError("sensitivity", "--out", "(missing)", "a folder for sensitivity.csv");
 }
@@ -39,11 +38,11 @@ std::string sensitivity_csv(const PathSensitivity& s) {
   out += "\n";
   for (std::size_t k = 0; k < s.base.size(); ++k) {
     const CurveRow& r = s.base[k];
-    out += std::to_string(r.increment) + "," + num12(r.solid_fraction) + "," + num12(r.upper_punch_pressure);
+    out += std::to_string(r.increment) + "," + format_g(r.solid_fraction, kTableDigits) + "," + format_g(r.upper_punch_pressure, kTableDigits);
     for (std::size_t j = 0; j < s.names.size(); ++j) {
       const auto& d = s.dP[j][k];
-      out += "," + (d ? num12(*d) : std::string());
-      out += "," + (d && r.upper_punch_pressure > 0.0 ? num12(s.values[j] / r.upper_punch_pressure * *d) : std::string());
+      out += "," + (d ? format_g(*d, kTableDigits) : std::string());
+      out += "," + (d && r.upper_punch_pressure > 0.0 ? format_g(s.values[j] / r.upper_punch_pressure * *d, kTableDigits) : std::string());
     }
     out += "\n";
   }
