@@ -13,6 +13,10 @@ namespace ets {
 /// Threads a parallel kernel uses: OMP_NUM_THREADS, else the number of cores; 1 without OpenMP.
 int thread_count();
 
+/// Runs at once of a many-run command (scan chains, perturbed paths): `requested` when > 0,
+/// else thread_count() (every core, or OMP_NUM_THREADS).
+inline int jobs_or_cores(int requested) { return requested > 0 ? requested : thread_count(); }
+
 /// Sets the threads of later parallel kernels in this thread (omp_set_num_threads), >= 1;
 /// a no-op without OpenMP.
 void set_thread_count(int threads);

@@ -9,7 +9,6 @@
 #include <ostream>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include <Eigen/Dense>
 
@@ -18,6 +17,7 @@
 #include "ets/app/scan_grid.h"
 #include "ets/app/shared_bed.h"
 #include "ets/error.h"
+#include "ets/parallel.h"
 #include "ets/number_text.h"
 #include "ets/io/case_file.h"
 #include "ets/io/json.h"
@@ -183,7 +183,7 @@ FitReport run_fit(const FitOptions& o, std::ostream& out) {
     if (S < best) best = S, best_path = std::move(path);
     return S;
   };
-  const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = jobs_or_cores(o.jobs);
   // J_ij = ∂r_i/∂log θ_j = θ_j·(dP/dθ_j at D_i)/P_i, from path sensitivities.
   auto jacobian = [&](const PathSensitivity& ps) {
     Eigen::MatrixXd J(m, n);

@@ -116,7 +116,7 @@ ScanReport run_scan(const ScanOptions& o, std::ostream& out) {
   fs::create_directories(root / "logs");
   const SharedBed bed = write_shared_bed(base, o.out_dir);
   const int jobs = std::max(1, std::min<int>(static_cast<int>(mine.size()),
-                                            o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency())));
+                                            jobs_or_cores(o.jobs)));
   out << "scan: " << o.case_path << ", " << points.size() << " points in " << chains
       << (o.warm_start ? " warm-start" : " (cold)") << " chains along " << axes[0].key << "; shard " << o.shard << ": " << in_mine
       << " points, " << jobs << " at once; " << bed.particles << " granules";
