@@ -12,7 +12,6 @@
 #include "ets/app/shared_bed.h"
 #include "ets/io/case_file.h"
 #include "ets/protocol/initial_bed.h"
-#include "ets/protocol/state_update.h"
 
 namespace ets {
 
@@ -47,13 +46,9 @@ ExplicitBenchReport run_explicit_bench(const ExplicitBenchOptions& o, std::ostre
   }
 
   InitialBed initial = make_initial_bed(spec);
-  Bed b = initial.bed;
-  Container c = initial.container;
-  double Vtrue = 0.0;
-  for (double R0 : b.R0) Vtrue += spec.material.true_solid_volume(initial_volume(R0));
-  const double D0 = Vtrue / c.volume();
-  report.explicit_run = integrate_explicit(b, c, spec.material, dyn, &out);
+  report.explicit_run = integrate_explicit(initial.bed, initial.container, spec.material, dyn, &out);
   const ExplicitSummary& e = report.explicit_run;
+  const double D0 = e.initial_solid_fraction;
   double seconds_to_target = e.seconds;
   if (!e.completed && e.solid_fraction > D0) {
     seconds_to_target = e.seconds * (dyn.target_solid_fraction - D0) / (e.solid_fraction - D0);

@@ -61,6 +61,7 @@ ExplicitSummary integrate_explicit(Bed& bed, Container& container, const Materia
     mean_R0 += bed.R0[i] / n;
   }
   const double D0 = Vtrue / container.volume();
+  s.initial_solid_fraction = D0;
   if (!(o.target_solid_fraction > D0))
     throw InputError("bench explicit", "loading.target_solid_fraction", format_g(o.target_solid_fraction),
                      "must exceed the initial solid fraction " + format_g(D0));

@@ -34,6 +34,7 @@ struct ExplicitSummary {
   double seconds = 0.0, seconds_state = 0.0;  ///< wall time: all, and in state updates
   double simulated_time = 0.0;     ///< s
   double time_step = 0.0;          ///< the last Δt, s
+  double initial_solid_fraction = 0.0;  ///< D0 of the bed
   double solid_fraction = 0.0;     ///< at the end
   double upper_punch_pressure = 0.0;  ///< at the end, Pa
   double residual_ratio = 0.0;     ///< of the end state (state updated to the final positions)
