@@ -31,6 +31,14 @@ constexpr double kTolerance = 1e-9;
 // of such are roundoff over roundoff (φ0 leaves P unchanged at fixed walls while every cell is on
 // the hardness plateau, as in the bed below).
 constexpr double kElasticityFloor = 1e-3;
+// A reference run that lands on another branch of equilibria at one increment (random beds
+// have several; a roundoff-level change of the path can pick another, numerics.md) makes the
+// central difference meaningless there. On one branch the one-sided differences (up − base)/h
+// and (base − down)/h agree to O(h) ≈ 1 %; a row where they differ by more than half of the
+// larger is such a jump and is not a reference. At most one row per parameter may be skipped
+// so, and it is reported.
+constexpr double kBranchJump = 0.5;
+constexpr int kMaxBranchJumps = 1;
 
 std::vector<ets::CurveRow> full_run(const ets::SharedBed& bed, const std::string& name, double value,
                                     double base_value) {
@@ -68,19 +76,29 @@ void check_against_central_differences(const std::string& case_path, const std::
     double scale = 0.0;
     for (std::size_t k = 0; k < s.base.size(); ++k)
       scale = std::max(scale, std::abs(up[k].upper_punch_pressure - down[k].upper_punch_pressure) / (2 * h));
-    int compared = 0;
+    int compared = 0, jumps = 0;
     double worst = 0.0;
     for (std::size_t k = 0; k < s.base.size(); ++k) {
       if (s.base[k].upper_punch_pressure < kPressureFloor * P_final) continue;
       const double central = (up[k].upper_punch_pressure - down[k].upper_punch_pressure) / (2 * h);
-      REQUIRE(s.dP[j][k]);
       const double floor = kElasticityFloor * s.base[k].upper_punch_pressure / std::abs(theta);
+      const double forward = (up[k].upper_punch_pressure - s.base[k].upper_punch_pressure) / h;
+      const double backward = (s.base[k].upper_punch_pressure - down[k].upper_punch_pressure) / h;
+      if (std::abs(forward - backward) >
+          kBranchJump * std::max({std::abs(forward), std::abs(backward), 0.1 * scale, floor})) {
+        WARN(tag << ": " << names[j] << ": row " << k + 1 << " skipped, a reference run on another branch "
+                 << "(one-sided differences " << forward << " and " << backward << ")");
+        ++jumps;
+        continue;
+      }
+      REQUIRE(s.dP[j][k]);
       const double e = std::abs(*s.dP[j][k] - central) / std::max({std::abs(central), 0.1 * scale, floor});
       worst = std::max(worst, e);
       ++compared;
     }
     INFO(tag << ": " << names[j] << ": worst relative deviation " << worst << " over " << compared << " rows");
     CHECK(compared >= 5);  // the rows a missing value would skip are few
+    CHECK(jumps <= kMaxBranchJumps);
     CHECK(worst <= kSensitivityAgreement);
     CHECK(s.perturbed[j].warm_starts > 0);
   }
