@@ -94,10 +94,12 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   options.stagger_tol = spec.solver.stagger_tol;
   options.max_passes = spec.solver.max_passes;
   options.max_seconds = spec.solver.max_seconds;
+  options.neighbor_skin = spec.solver.neighbor_skin;
+  options.cap_fast_path = spec.solver.cap_fast_path;
   options.extrapolate = spec.solver.method == Method::Newton || spec.solver.method == Method::Auto;
   options.validate();
   const auto minimizer = make_minimizer(spec.solver.method, kSolveMargin * spec.solver.tolerance,
-                                        spec.solver.max_iterations);
+                                        spec.solver.max_iterations, spec.solver.reuse_factorization);
   // FIRE finishes L-BFGS passes that run out of energy digits (see load_stepping.cpp).
   const bool uses_lbfgs = spec.solver.method == Method::Lbfgs || spec.solver.method == Method::Auto;
   const auto polish = uses_lbfgs
@@ -137,6 +139,8 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   summary.seconds.factorization = c.seconds_factorization;
   summary.evaluations = c.evaluations;
   summary.hessians = c.hessians;
+  summary.neighbor_builds = c.neighbor_builds;
+  summary.symbolic_analyses = c.symbolic_analyses;
   summary.warm_starts = c.warm_starts;
   summary.seconds.total = seconds_since(t0) + summary.seconds.fill;
   summary.case_path = spec.path;

@@ -77,7 +77,7 @@ double cap_volume(double R, double h) {
   return M_PI * t * t * (2.0 * R + h) / 3.0;
 }
 
-ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes) {
+ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes, bool closed_form_caps) {
   std::vector<const ClipPlane*> cut;
   cut.reserve(planes.size());
   bool centre_outside = false;
@@ -87,6 +87,7 @@ ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes) {
     cut.push_back(&p);
     centre_outside = centre_outside || p.h <= 0.0;
   }
+  if (!closed_form_caps && !centre_outside && !cut.empty()) return exact(R, cut);
   for (std::size_t a = 0; a < cut.size(); ++a)
     for (std::size_t b = a + 1; b < cut.size(); ++b)
       if (caps_meet(*cut[a], *cut[b], R)) {

@@ -67,7 +67,8 @@ const std::vector<Section>& schema() {
       {"loading", {"control", "target_solid_fraction", "target_pressure", "increments", "strain_ratio",
                    "adaptive", "min_step", "max_step"}},
       {"solver",
-       {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations", "max_seconds"}},
+       {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations", "max_seconds",
+        "neighbor_skin", "cap_fast_path", "reuse_factorization"}},
       {"output", {"dir", "vtk_every"}},
   };
   return sections;
@@ -500,6 +501,9 @@ SolverSpec read_solver(const Reader& r) {
   s.max_passes = r.int_value("solver", "max_passes", 1, kIntMax, s.max_passes);
   s.max_seconds = r.real("solver", "max_seconds", Range{0.0, 1e9}, "s", s.max_seconds);
   s.max_iterations = r.int_value("solver", "max_iterations", 1, kIntMax, s.max_iterations);
+  s.neighbor_skin = r.real("solver", "neighbor_skin", Range{0.0, 1.0}, "", s.neighbor_skin);
+  s.cap_fast_path = r.boolean("solver", "cap_fast_path").value_or(s.cap_fast_path);
+  s.reuse_factorization = r.boolean("solver", "reuse_factorization").value_or(s.reuse_factorization);
   return s;
 }
 
@@ -682,6 +686,9 @@ std::string final_case_text(const CaseSpec& spec, const Container& c,
   solver.insert("max_passes", static_cast<std::int64_t>(s.max_passes));
   if (s.max_seconds > 0.0) solver.insert("max_seconds", s.max_seconds);
   solver.insert("max_iterations", static_cast<std::int64_t>(s.max_iterations));
+  solver.insert("neighbor_skin", s.neighbor_skin);
+  solver.insert("cap_fast_path", s.cap_fast_path);
+  solver.insert("reuse_factorization", s.reuse_factorization);
 
   toml::table output;
   output.insert("dir", spec.output.dir);

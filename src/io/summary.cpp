@@ -66,6 +66,8 @@ std::string summary_json(const RunSummary& s) {
   w.key("stagger").value(s.stagger);
   w.key("evaluations").value(s.evaluations);
   w.key("hessians").value(s.hessians);
+  w.key("neighbor_builds").value(s.neighbor_builds);
+  w.key("symbolic_analyses").value(s.symbolic_analyses);
   w.end_object();
 
   w.key("seconds").begin_object();

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "ets/mechanics/contact_planes.h"
 #include "ets/mechanics/stiffness.h"
 
 namespace ets {
@@ -23,12 +24,19 @@ constexpr double kPunchStep = 1e-6;
 
 EquilibriumObjective::EquilibriumObjective(const PotentialData& data,
                                            const std::vector<Vec3>& x0, double length,
-                                           double fallback_force, double punch_force)
+                                           double fallback_force, double punch_force,
+                                           double neighbor_skin)
     : data_(data), container_(*data.container), n_(static_cast<int>(data.R->size())),
       length_(length), punch_force_(punch_force), z_start_(data.container->hi.z()) {
-  assert(length > 0.0 && fallback_force > 0.0 && punch_force >= 0.0);
+  assert(length > 0.0 && fallback_force > 0.0 && punch_force >= 0.0 && neighbor_skin >= 0.0);
   data_.container = &container_;
   const auto start = std::chrono::steady_clock::now();
+  if (neighbor_skin > 0.0) {
+    list_.emplace(neighbor_skin);
+    cutoff_ = interaction_cutoffs(*data.R0, *data.R);
+    list_->update(x0, cutoff_);
+    data_.neighbors = &*list_;
+  }
   const PotentialResult r = evaluate_potential(data_, x0);
   force_scale_ = r.valid && r.mean_force > 0.0 ? r.mean_force : fallback_force;
   ++evaluations_;
@@ -54,9 +62,14 @@ Container EquilibriumObjective::container_at(const Eigen::VectorXd& u) const {
   return c;
 }
 
-PotentialResult EquilibriumObjective::evaluate_at(const Eigen::VectorXd& u) {
+void EquilibriumObjective::set_positions(const Eigen::VectorXd& u) {
   x_.resize(n_);
   for (int i = 0; i < n_; ++i) x_[i] = u.segment<3>(3 * i) * length_;
+  if (list_) list_->update(x_, cutoff_);
+}
+
+PotentialResult EquilibriumObjective::evaluate_at(const Eigen::VectorXd& u) {
+  set_positions(u);
   if (punch_force_ > 0.0) container_.hi.z() = u[3 * n_] * length_;
   return evaluate_potential(data_, x_);
 }
@@ -92,7 +105,8 @@ Evaluation EquilibriumObjective::evaluate(const Eigen::VectorXd& u, Eigen::Vecto
 bool EquilibriumObjective::hessian(const Eigen::VectorXd& u, Eigen::SparseMatrix<double>& H) {
   const auto start = std::chrono::steady_clock::now();
   if (punch_force_ > 0.0) container_.hi.z() = u[3 * n_] * length_;
-  const StiffnessResult k = stiffness_matrix(data_, to_positions(u));
+  set_positions(u);
+  const StiffnessResult k = stiffness_matrix(data_, x_);
   ++hessians_;
   bool ok = k.valid;
   if (ok && punch_force_ > 0.0) {

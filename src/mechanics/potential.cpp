@@ -24,7 +24,7 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
 
   PotentialResult out;
   out.force.assign(n, Vec3::Zero());
-  const ContactPlanes contacts(*data.container, *data.R0, *data.R, x);
+  const ContactPlanes contacts(*data.container, *data.R0, *data.R, x, data.neighbors);
 
   // One parallel region (each region ends in a barrier, which costs a time slice when another
   // process holds a core): first the geometry of each particle into its own slot, then each
@@ -53,7 +53,7 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       // and, under a body force, would fall without bound): not valid, so line searches back off.
       const bool inside = data.container->contains(x[i]);
       const bool separate = inside && contacts.planes(i, planes);
-      const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes) : ClippedBall{};
+      const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes, data.cap_fast_path) : ClippedBall{};
       if (!separate || !ball.valid) {
         ok[i] = 0;
         lower_to(first_invalid, i);

@@ -88,7 +88,7 @@ Eigen::VectorXd local_forces(const PotentialData& data, const std::vector<Vec3>&
   for (const ClipPlane& p : base)
     if (!is_wall_id(p.id)) planes.push_back(radical_plane(xi, (*data.R0)[i], x[p.id], (*data.R0)[p.id], p.id));
   data.container->wall_planes(xi, std::numeric_limits<double>::infinity(), planes);
-  const ClippedBall ball = clip_ball((*data.R)[i], planes);
+  const ClippedBall ball = clip_ball((*data.R)[i], planes, data.cap_fast_path);
   Eigen::VectorXd F = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(L.size()));
   valid = ball.valid;
   if (!valid) return F;
@@ -142,7 +142,7 @@ bool differenced_blocks(const PotentialData& data, std::vector<Vec3>& x, int i,
 StiffnessResult stiffness_matrix(const PotentialData& data, const std::vector<Vec3>& x) {
   const int n = static_cast<int>(x.size());
   StiffnessResult out;
-  const ContactPlanes contacts(*data.container, *data.R0, *data.R, x);
+  const ContactPlanes contacts(*data.container, *data.R0, *data.R, x, data.neighbors);
   // Each particle's blocks in parallel into its own triplet list, concatenated below in index
   // order: the same triplets in the same order as one thread, so K has the same bits. A
   // particle beyond the first failed one is not needed and is skipped once that one is known.
@@ -157,7 +157,7 @@ StiffnessResult stiffness_matrix(const PotentialData& data, const std::vector<Ve
     for (int i = 0; i < n; ++i) {
       if (i > first_failed.load(std::memory_order_relaxed)) continue;
       const bool separate = contacts.planes(i, planes);
-      const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes) : ClippedBall{};
+      const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes, data.cap_fast_path) : ClippedBall{};
       bool ok = separate && ball.valid;
       if (ok && !ball.faces.empty()) {
         const std::vector<int> L = local_particles(i, planes);

@@ -134,7 +134,7 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
     weight[i] = Vec3(0, 0, -mean_weight * std::pow(bed.R0[i] / mean_R0, 3));
   }
   const PotentialData data{&open, &bed.R0, &R, &P, &weight};
-  EquilibriumObjective objective(data, bed.x, mean_R0, mean_weight);
+  EquilibriumObjective objective(data, bed.x, mean_R0, mean_weight, 0.0, o.neighbor_skin * mean_R0);
   Eigen::VectorXd u = objective.to_scaled(bed.x);
   summary.settle = minimizer.minimize(objective, u);
   bed.x = objective.to_positions(u);

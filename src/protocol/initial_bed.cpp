@@ -35,6 +35,7 @@ InitialBed make_initial_bed(const CaseSpec& spec) {
     FillOptions o;
     o.count = spec.particles.count;
     o.diameter_min = spec.particles.diameter_min;
+    o.neighbor_skin = spec.solver.neighbor_skin;
     o.diameter_max = spec.particles.diameter_max;
     o.seed = spec.particles.seed;
     o.height = spec.particles.fill_height;

@@ -240,9 +240,10 @@ class IncrementSolver {
                     std::to_string(pass);
         return a;
       }
-      const PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
-                               loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
-                               force_floor(options_.tolerance) * fallback_force()};
+      PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
+                         loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
+                         force_floor(options_.tolerance) * fallback_force()};
+      data.cap_fast_path = options_.cap_fast_path;
       MinimizerSummary s = minimise(minimizer_, data, bed, container, punch_force, a.row);
       // L-BFGS compares energies, which run out of digits near a residual of 1e-7..1e-6 on
       // large dense beds; FIRE uses forces only and finishes such a pass from where it stopped.
@@ -275,8 +276,9 @@ class IncrementSolver {
         return a;
       }
       const auto t1 = Clock::now();
-      const PotentialData report{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr,
-                                 nullptr, force_floor(options_.tolerance) * fallback_force()};
+      PotentialData report{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr,
+                           nullptr, force_floor(options_.tolerance) * fallback_force()};
+      report.cap_fast_path = options_.cap_fast_path;
       const PotentialResult r = evaluate_potential(report, bed.x);
       summary_.seconds_geometry += seconds_since(t1);
       if (!r.valid) {  // its residual ratio (0) would pass any test
@@ -326,7 +328,8 @@ class IncrementSolver {
                             Container& container, double punch_force, CurveRow& counts) {
     MinimizerSummary s;
     for (int restart = 0; restart <= kMaxRestarts; ++restart) {
-      EquilibriumObjective objective(data, bed.x, totals_.mean_R0, fallback_force(), punch_force);
+      EquilibriumObjective objective(data, bed.x, totals_.mean_R0, fallback_force(), punch_force,
+                                     options_.neighbor_skin * totals_.mean_R0);
       Eigen::VectorXd u = objective.to_scaled(bed.x);
       const auto t0 = Clock::now();
       s = minimizer.minimize(objective, u);
@@ -338,7 +341,9 @@ class IncrementSolver {
       counts.evaluations += objective.evaluations();
       summary_.evaluations += objective.evaluations();
       summary_.hessians += objective.hessians();
+      summary_.neighbor_builds += objective.neighbor_builds();
       summary_.seconds_factorization += s.factorization_seconds;
+      summary_.symbolic_analyses += s.symbolic_analyses;
       if (std::isfinite(s.residual_ratio)) {
         bed.x = objective.to_positions(u);
         container = objective.container_at(u);
@@ -431,6 +436,8 @@ void LoadSteppingOptions::validate() const {
   if (max_passes < 1) bad("solver", "solver.max_passes", max_passes, "must be >= 1");
   if (max_cutbacks < 0) bad("solver", "max_cutbacks", max_cutbacks, "must be >= 0");
   if (!(max_seconds >= 0.0)) bad("solver", "solver.max_seconds", max_seconds, "must be >= 0 (0: no limit)");
+  if (!(neighbor_skin >= 0.0 && neighbor_skin <= 1.0))
+    bad("solver", "solver.neighbor_skin", neighbor_skin, "must be in [0, 1] (0: no Verlet list)");
 }
 
 CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,

@@ -22,11 +22,13 @@ MinimizerSummary FallbackMinimizer::minimize(Objective& objective, Eigen::Vector
     const int iterations = total.iterations + s.iterations, evaluations = total.evaluations + s.evaluations;
     const int fallbacks = static_cast<int>(k);
     const double factorization = total.factorization_seconds + s.factorization_seconds;
+    const int analyses = total.symbolic_analyses + s.symbolic_analyses;
     total = s;
     total.iterations = iterations;
     total.evaluations = evaluations;
     total.fallbacks = fallbacks;
     total.factorization_seconds = factorization;
+    total.symbolic_analyses = analyses;
     if (s.converged()) break;
   }
   total.message = message;

@@ -9,7 +9,8 @@
 
 namespace ets {
 
-std::unique_ptr<Minimizer> make_minimizer(Method method, double tolerance, int max_iterations) {
+std::unique_ptr<Minimizer> make_minimizer(Method method, double tolerance, int max_iterations,
+                                          bool reuse_symbolic) {
   switch (method) {
     case Method::Fire: {
       FireOptions o;
@@ -27,12 +28,13 @@ std::unique_ptr<Minimizer> make_minimizer(Method method, double tolerance, int m
       NewtonOptions o;
       o.tolerance = tolerance;
       o.max_iterations = std::min(max_iterations, kMaxNewtonSteps);
+      o.reuse_symbolic = reuse_symbolic;
       return std::make_unique<NewtonMinimizer>(o);
     }
     case Method::Auto: {
       std::vector<std::unique_ptr<Minimizer>> stages;
       stages.push_back(make_minimizer(Method::Newton, tolerance,
-                                      std::min(max_iterations, kMaxAutoNewtonSteps)));
+                                      std::min(max_iterations, kMaxAutoNewtonSteps), reuse_symbolic));
       stages.push_back(make_minimizer(Method::Lbfgs, tolerance, max_iterations));
       return std::make_unique<FallbackMinimizer>(std::move(stages),
                                                  std::vector<std::string>{"newton", "lbfgs"});

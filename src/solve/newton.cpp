@@ -66,17 +66,18 @@ MinimizerSummary NewtonMinimizer::minimize(Objective& objective, Eigen::VectorXd
   Eigen::VectorXd g(x.size()), g_trial(x.size());
   Evaluation e = objective.evaluate(x, g);
   ++out.evaluations;
+  SparseCholesky cholesky(options_.reuse_symbolic);
   auto finish = [&](Termination t, std::string message) {
     out.termination = t;
     out.message = std::move(message);
     out.energy = e.energy;
     out.residual_ratio = e.residual_ratio;
+    out.symbolic_analyses = cholesky.symbolic_analyses();
     return out;
   };
   if (!finite(e, g)) return finish(Termination::NonFinite, "non-finite energy or gradient at the start point");
   out.residual_history.push_back(e.residual_ratio);
 
-  SparseCholesky cholesky;
   double largest_shift = 0.0;
   auto counts = [&] {
     return ", largest shift " + str(largest_shift) + ", " + str(cholesky.symbolic_analyses()) +

@@ -15,7 +15,8 @@ struct SparseCholesky::Impl {
   Eigen::CholmodSimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
 };
 
-SparseCholesky::SparseCholesky() : impl_(std::make_unique<Impl>()) {
+SparseCholesky::SparseCholesky(bool reuse_symbolic)
+    : impl_(std::make_unique<Impl>()), reuse_symbolic_(reuse_symbolic) {
   impl_->llt.cholmod().print = 0;  // a failed try is expected (the shift loop); report, don't print
 }
 SparseCholesky::~SparseCholesky() = default;
@@ -26,7 +27,7 @@ bool SparseCholesky::factorize(const Eigen::SparseMatrix<double>& A, double firs
   lower.makeCompressed();
   const std::vector<int> outer(lower.outerIndexPtr(), lower.outerIndexPtr() + lower.outerSize() + 1);
   const std::vector<int> inner(lower.innerIndexPtr(), lower.innerIndexPtr() + lower.nonZeros());
-  if (outer != outer_ || inner != inner_) {
+  if (!reuse_symbolic_ || outer != outer_ || inner != inner_) {
     impl_->llt.analyzePattern(lower);
     outer_ = outer;
     inner_ = inner;

@@ -34,7 +34,10 @@ struct ClippedBall {
 /// closed form is used: S = π(R² − h²), c = h·n, vol = 4πR³/3 − Σ caps. Otherwise the ball is
 /// clipped exactly: face polygons from a convex polyhedron, disc ∩ polygon areas, centroids and
 /// solid angles, and vol = Σ h_f S_f / 3 + R·A_free / 3 with A_free = R²(4π − Σ Ω_f).
-ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes);
+/// `closed_form_caps` false (solver.cap_fast_path = false) takes the exact path whenever the
+/// centre is inside every plane, caps meeting or not: the same shape, to roundoff, at the
+/// exact path's cost.
+ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes, bool closed_form_caps = true);
 
 /// Volume of one spherical cap of height R − h: π(R − h)²(2R + h)/3.
 double cap_volume(double R, double h);

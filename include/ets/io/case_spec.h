@@ -44,6 +44,9 @@ struct LoadingSpec {
   Vec3 strain_ratio = Vec3(0, 0, 1);   ///< box only: relative shrink rates of x, y, z
 };
 
+/// The default Verlet-list skin, in mean initial radii (docs/numerics.md: measured).
+inline constexpr double kDefaultNeighborSkin = 0.3;
+
 struct SolverSpec {
   Method method = Method::Lbfgs;
   double tolerance = 1e-6;             ///< residual ratio, (0, 1)
@@ -52,6 +55,12 @@ struct SolverSpec {
   int max_passes = 50;                 ///< stagger passes per increment
   int max_iterations = 20000;          ///< per minimisation
   double max_seconds = 0.0;            ///< wall-time bound of the compaction, s (0: none)
+  // The skips (issue 4): each can be switched off to measure it; results agree either way.
+  /// Skin of the minimisers' Verlet list over the mean initial radius, [0, 1] (0: a neighbour
+  /// grid per evaluation).
+  double neighbor_skin = kDefaultNeighborSkin;
+  bool cap_fast_path = true;           ///< closed-form caps where no contact discs meet
+  bool reuse_factorization = true;     ///< keep CHOLMOD's symbolic analysis while the pattern holds
 };
 
 struct OutputSpec {

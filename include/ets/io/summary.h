@@ -25,6 +25,8 @@ struct RunSummary {
   std::string stagger;           ///< "converged" | "lagged"
   int evaluations = 0;           ///< potential evaluations of every attempt
   int hessians = 0;              ///< Hessians formed (Newton)
+  int neighbor_builds = 0;       ///< Verlet lists built (solver.neighbor_skin > 0)
+  int symbolic_analyses = 0;     ///< CHOLMOD symbolic analyses (Newton)
   int warm_starts = 0;           ///< increments started from another run's state (scans, sensitivities, fits)
   struct Seconds {
     double total = 0.0, fill = 0.0, tessellation = 0.0, geometry = 0.0, minimisation = 0.0,

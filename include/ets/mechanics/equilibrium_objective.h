@@ -7,6 +7,9 @@
 // Force control (ets-model.md §6): the upper punch z = Ztop is one more variable, and
 // F_target·Ztop is added to Π, so that ∂/∂Ztop = F_target − F_top vanishes where the punch
 // force balances the target. No servo: punch and particles are minimised together.
+#include <optional>
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "ets/mechanics/potential.h"
@@ -20,8 +23,12 @@ class EquilibriumObjective : public Objective {
   /// `fallback_force` (N, > 0) when x0 carries no force; this costs one evaluation.
   /// `punch_force` (N): 0 for displacement control, else the target F_target > 0 of a
   /// force-controlled upper punch, which starts at data.container->hi.z.
+  /// `neighbor_skin` (m) > 0: the contacts come from a Verlet list with this skin, rebuilt only
+  /// when the particles have moved far enough (neighbor_list.h); 0: a neighbour grid per
+  /// evaluation.
   EquilibriumObjective(const PotentialData& data, const std::vector<Vec3>& x0, double length,
-                       double fallback_force, double punch_force = 0.0);
+                       double fallback_force, double punch_force = 0.0,
+                       double neighbor_skin = 0.0);
 
   /// 3n, plus 1 (the punch, last) under force control.
   Eigen::Index size() const override { return 3 * static_cast<Eigen::Index>(n_) + (punch_force_ > 0.0); }
@@ -39,10 +46,14 @@ class EquilibriumObjective : public Objective {
 
   int evaluations() const { return evaluations_; }
   int hessians() const { return hessians_; }
+  /// Builds of the Verlet list (0 without one).
+  int neighbor_builds() const { return list_ ? list_->builds() : 0; }
   double seconds() const { return seconds_; }  ///< wall time spent in evaluate() and hessian()
 
  private:
   PotentialResult evaluate_at(const Eigen::VectorXd& u);
+  /// x_ from u, and the Verlet list made valid for it.
+  void set_positions(const Eigen::VectorXd& u);
 
   PotentialData data_;
   Container container_;  // data_.container points here; its top moves with u under force control
@@ -51,6 +62,8 @@ class EquilibriumObjective : public Objective {
   int evaluations_ = 0, hessians_ = 0;
   double seconds_ = 0.0;
   std::vector<Vec3> x_;
+  std::optional<NeighborList> list_;
+  std::vector<double> cutoff_;  // the interaction cutoffs of the frozen radii (list_ only)
 };
 
 }  // namespace ets

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ets/geometry/container.h"
+#include "ets/mechanics/neighbor_list.h"
 #include "ets/mechanics/particle_forces.h"
 
 namespace ets {
@@ -50,6 +51,11 @@ struct PotentialData {
   /// A bed that can take the walls' displacement by rearranging has a force-free equilibrium,
   /// which a minimiser only approaches; max|f|/F̄ of vanishing forces stays O(1) on the way.
   double force_floor = 0.0;
+  /// Optional Verlet list, valid for the positions evaluated (neighbor_list.h); without it
+  /// each evaluation bins the bed in a neighbour grid. The same planes either way.
+  const NeighborList* neighbors = nullptr;
+  /// false: every ball with a contact takes clip_ball's exact path (solver.cap_fast_path).
+  bool cap_fast_path = true;
 };
 
 /// The force floor of a bed, in units of H̄·R̄0²: at least kForceFloor (the force on a contact of

@@ -18,6 +18,7 @@ struct FillOptions {
   double diameter_max = 0.0;     ///< m, >= diameter_min (diameters uniform in between)
   std::uint64_t seed = 1;        ///< RNG seed (the fill is reproducible across platforms)
   double height = 0.0;           ///< height of the addition region, m; 0: a 0.3 fill
+  double neighbor_skin = 0.0;    ///< the settling's Verlet-list skin / mean R0 (0: none)
 };
 
 struct FillSummary {

@@ -38,6 +38,10 @@ struct LoadSteppingOptions {
   /// Wall-time bound of the compaction, s (0: none). Checked before every pass; when it is
   /// exceeded the run stops at once (no cut-back) in the state of its last reported increment.
   double max_seconds = 0.0;
+  /// The skin of the minimisers' Verlet list, in units of the mean initial radius (0: a
+  /// neighbour grid per evaluation); neighbor_list.h.
+  double neighbor_skin = 0.0;
+  bool cap_fast_path = true;           ///< PotentialData::cap_fast_path of every pass
   /// Throws InputError (file "loading"/"solver", the key and its range) on a bad field.
   void validate() const;
 };
@@ -69,6 +73,8 @@ struct CompactionSummary {
   double seconds_factorization = 0.0; ///< Newton's factorisations and solves (in minimisation)
   int evaluations = 0;                ///< potential evaluations of every attempt, rejected too
   int hessians = 0;                   ///< Hessians formed (Newton)
+  int neighbor_builds = 0;            ///< Verlet lists built (one per pass at least; 0 without)
+  int symbolic_analyses = 0;          ///< CHOLMOD symbolic analyses (Newton)
   int warm_starts = 0;                ///< converged (sub-)steps started from the WarmStart's state
 };
 

@@ -17,7 +17,9 @@ inline constexpr int kMaxAutoNewtonSteps = 200;
 
 /// A minimiser of `method` stopping at residual ratio `tolerance`, with an iteration budget of
 /// `max_iterations` (FIRE steps, L-BFGS evaluations, or Newton steps up to kMaxNewtonSteps).
-/// `Auto` is Newton, then L-BFGS from where Newton stopped (fallback.h).
-std::unique_ptr<Minimizer> make_minimizer(Method method, double tolerance, int max_iterations);
+/// `Auto` is Newton, then L-BFGS from where Newton stopped (fallback.h). `reuse_symbolic`:
+/// NewtonOptions::reuse_symbolic.
+std::unique_ptr<Minimizer> make_minimizer(Method method, double tolerance, int max_iterations,
+                                          bool reuse_symbolic = true);
 
 }  // namespace ets

@@ -51,6 +51,7 @@ struct MinimizerSummary {
   std::vector<double> residual_history;
   /// Newton: wall time in the sparse factorisations and solves, s (others: 0).
   double factorization_seconds = 0.0;
+  int symbolic_analyses = 0;    ///< Newton: CHOLMOD symbolic analyses (others: 0)
   bool converged() const { return termination == Termination::Converged; }
 };
 

@@ -20,6 +20,9 @@ struct NewtonOptions {
   double max_step = 0.2;
   /// Armijo constant of the sufficient-decrease test. Default 1e-4; valid: (0, 0.5).
   double armijo = 1e-4;
+  /// Keep CHOLMOD's symbolic analysis while the Hessian's pattern does not change (false:
+  /// analyse every Hessian, to measure what the reuse saves). Default true.
+  bool reuse_symbolic = true;
 
   /// Throws InputError (key "solver.newton.<name>") naming the first bad field and its range.
   void validate() const;

@@ -14,7 +14,8 @@ namespace ets {
 
 class SparseCholesky {
  public:
-  SparseCholesky();
+  /// `reuse_symbolic` false: a symbolic analysis for every factorize() call.
+  explicit SparseCholesky(bool reuse_symbolic = true);
   ~SparseCholesky();
   SparseCholesky(const SparseCholesky&) = delete;
   SparseCholesky& operator=(const SparseCholesky&) = delete;
@@ -36,6 +37,7 @@ class SparseCholesky {
   std::unique_ptr<Impl> impl_;
   std::vector<int> outer_, inner_;  // the pattern of the last analysis
   int analyses_ = 0;
+  bool reuse_symbolic_;
   double last_shift_ = 0.0;
 };
 
