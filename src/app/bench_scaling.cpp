@@ -38,13 +38,11 @@ double peak_rss_mb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
-// Solid fraction after k of m equal steps of the punch from D0 towards D_target: the height
-// moves linearly, and D ∝ 1/height.
+}  // namespace
+
 double solid_fraction_after(double D0, double D_target, int k, int m) {
   return 1.0 / (1.0 / D0 + (static_cast<double>(k) / m) * (1.0 / D_target - 1.0 / D0));
 }
-
-}  // namespace
 
 double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) {
   double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;

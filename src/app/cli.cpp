@@ -9,6 +9,7 @@
 
 #include "ets/app/bench_explicit.h"
 #include "ets/app/bench_scaling.h"
+#include "ets/app/bench_skips.h"
 #include "ets/app/bench_stability.h"
 #include "ets/app/bench_work_precision.h"
 #include "ets/app/fit.h"
@@ -160,6 +161,14 @@ int run_cli(int argc, char** argv) {
   scaling->add_option("--max-seconds", sc.max_seconds, "wall-time bound of each run, s (default 1800)");
   scaling->add_option("--out", sc.out_dir, "folder for the beds and runs (default: a temporary one)");
 
+  SkipsOptions sk;
+  CLI::App* skips = bench->add_subcommand("skips", "each skip of [solver] off against all on: time ratio and curve difference");
+  skips->add_option("case", sk.case_path, "case file (default cases/mcc_die.toml)");
+  skips->add_option("--set", sk.sets, "override a case key: section.key=value (repeatable)");
+  skips->add_option("--increments", sk.increments, "the first increments of the case's schedule (default 6)");
+  skips->add_option("--repeats", sk.repeats, "runs per configuration, median reported (default 3)");
+  skips->add_option("--max-seconds", sk.max_seconds, "wall-time bound of each run, s (default 1800)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -182,6 +191,12 @@ int run_cli(int argc, char** argv) {
       const ScalingReport r = run_scaling(sc, std::cout);
       const bool all = std::all_of(r.rows.begin(), r.rows.end(),
                                    [](const ScalingRow& row) { return row.status == "converged"; });
+      return all ? 0 : 1;
+    }
+    if (*skips) {
+      const SkipsReport r = run_skips_bench(sk, std::cout);
+      const bool all = std::all_of(r.rows.begin(), r.rows.end(),
+                                   [](const SkipsRow& row) { return row.status == "converged"; });
       return all ? 0 : 1;
     }
     if (*bench) return run_stability(stability, std::cout).failures == 0 ? 0 : 1;

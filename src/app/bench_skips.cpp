@@ -1,0 +1,141 @@
+#include "ets/app/bench_skips.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+#include <sstream>
+
+#include "ets/app/bench_scaling.h"
+#include "ets/app/run_case.h"
+#include "ets/error.h"
+#include "ets/io/case_file.h"
+#include "ets/number_text.h"
+#include "ets/protocol/initial_bed.h"
+#include "ets/protocol/state_update.h"
+
+namespace ets {
+namespace {
+
+struct Skip {
+  const char* key;
+  const char* off;  // the --set that switches it off
+};
+
+// Every skip of [solver], off alone against all on.
+constexpr Skip kSkips[] = {
+    {"neighbor_skin", "solver.neighbor_skin=0"},
+    {"cap_fast_path", "solver.cap_fast_path=false"},
+    {"reuse_factorization", "solver.reuse_factorization=false"},
+};
+
+double relative(double a, double b) {
+  const double scale = std::max(std::abs(a), std::abs(b));
+  return scale > 0.0 ? std::abs(a - b) / scale : 0.0;
+}
+
+double largest_difference(const std::vector<CurveRow>& a, const std::vector<CurveRow>& b) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k)
+    worst = std::max({worst, relative(a[k].upper_punch_pressure, b[k].upper_punch_pressure),
+                      relative(a[k].die_wall_pressure, b[k].die_wall_pressure)});
+  return worst;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+}  // namespace
+
+void SkipsOptions::validate() const {
+  auto bad = [](const std::string& key, const std::string& value, const std::string& valid) {
+    throw InputError("bench skips", key, value, valid);
+  };
+  if (increments < 1) bad("--increments", std::to_string(increments), "an integer >= 1");
+  if (repeats < 1) bad("--repeats", std::to_string(repeats), "an integer >= 1");
+  if (!(max_seconds > 0.0)) bad("--max-seconds", format_g(max_seconds, kTableDigits), "a time in s, > 0");
+}
+
+SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
+  o.validate();
+  const CaseSpec base = read_case(o.case_path, o.sets);  // bad input fails before any run
+  if (base.loading.control != Control::Displacement || base.loading.adaptive)
+    throw InputError(o.case_path, "loading", "force control or adaptive",
+                     "displacement control with fixed increments");
+  if (o.increments > base.loading.increments)
+    throw InputError("bench skips", "--increments", std::to_string(o.increments),
+                     "at most the case's loading.increments (" + std::to_string(base.loading.increments) + ")");
+
+  const InitialBed initial = make_initial_bed(base);
+  double Vtrue = 0.0;
+  for (double R0 : initial.bed.R0) Vtrue += base.material.true_solid_volume(initial_volume(R0));
+  const double D0 = Vtrue / initial.container.volume();
+  const double D_goal = solid_fraction_after(D0, base.loading.target_solid_fraction, o.increments,
+                                             base.loading.increments);
+  out << "skips: " << o.case_path << ", " << initial.bed.size() << " granules, D0 = " << D0 << ", "
+      << o.increments << " increments to D = " << D_goal << ", " << o.repeats
+      << " repeats per configuration (median seconds)\n" << std::flush;
+
+  std::vector<std::string> common = o.sets;
+  common.push_back("loading.increments=" + std::to_string(o.increments));
+  common.push_back("loading.target_solid_fraction=" + format_g(D_goal, kTableDigits));
+  common.push_back("solver.max_seconds=" + format_g(o.max_seconds, kTableDigits));
+
+  SkipsReport report;
+  report.rows.push_back({"none", ""});
+  for (const Skip& s : kSkips) report.rows.push_back({s.key, s.off});
+  report.rows.push_back({"roundoff", ""});
+  InitialBed shifted = initial;  // x_i + kRoundoffShift·R0_i·(±1, ±1, ±1), a fixed pattern
+  for (int i = 0; i < shifted.bed.size(); ++i)
+    for (int a = 0; a < 3; ++a)
+      shifted.bed.x[i][a] += ((i + a) % 2 ? 1.0 : -1.0) * kRoundoffShift * shifted.bed.R0[i];
+  std::vector<std::vector<double>> seconds(report.rows.size());
+  std::vector<std::vector<CurveRow>> curves(report.rows.size());
+  for (int repeat = 0; repeat < o.repeats; ++repeat)
+    for (std::size_t c = 0; c < report.rows.size(); ++c) {
+      SkipsRow& row = report.rows[c];
+      std::vector<std::string> sets = common;
+      if (!row.setting.empty()) sets.push_back(row.setting);
+      std::ostringstream log;
+      const CaseResult r =
+          compact_case(read_case(o.case_path, sets), row.skip == "roundoff" ? shifted : initial, log);
+      const RunSummary& s = r.summary;
+      seconds[c].push_back(s.seconds.tessellation + s.seconds.geometry + s.seconds.minimisation);
+      if (repeat > 0) continue;
+      row.status = s.status;
+      row.increments_done = s.increments_done;
+      row.evaluations = s.evaluations;
+      row.hessians = s.hessians;
+      row.neighbor_builds = s.neighbor_builds;
+      row.symbolic_analyses = s.symbolic_analyses;
+      curves[c] = r.rows;
+    }
+
+  for (std::size_t c = 0; c < report.rows.size(); ++c) {
+    SkipsRow& row = report.rows[c];
+    row.seconds = median(seconds[c]);
+    row.ratio = report.rows[0].seconds > 0.0 ? row.seconds / report.rows[0].seconds : 0.0;
+    row.max_difference = c == 0 ? 0.0 : largest_difference(curves[0], curves[c]);
+    const std::string label = row.skip == "none"       ? "all on"
+                              : row.skip == "roundoff" ? "all on, bed moved 1e-12 R0"
+                                                       : "off: " + row.skip;
+    char line[340];
+    std::snprintf(line, sizeof line,
+                  "  %-26s %-10s %2d increments  %9.3f s  ratio off/on %5.2f  %8d evaluations  "
+                  "%5d Hessians  %6d Verlet builds  %5d symbolic analyses  max |dP|/P %.2e\n",
+                  label.c_str(), row.status.c_str(), row.increments_done, row.seconds, row.ratio,
+                  row.evaluations, row.hessians, row.neighbor_builds, row.symbolic_analyses,
+                  row.max_difference);
+    out << line;
+    if (row.skip == "reuse_factorization" && row.hessians == 0)
+      out << "    (no Hessians: this solver.method forms none, so this skip is not exercised; try "
+             "--set 'solver.method=\"newton\"')\n";
+  }
+  out << std::flush;
+  return report;
+}
+
+}  // namespace ets

@@ -1,0 +1,43 @@
+// `ets bench skips` on a tiny bed: one row per configuration, every run converging, the
+// bit-identical skips at zero difference, and bad options rejected.
+#include <catch2/catch.hpp>
+
+#include <sstream>
+#include <string>
+
+#include "ets/app/bench_skips.h"
+#include "ets/error.h"
+
+TEST_CASE("bench skips on a tiny bed: rows, ratios, differences", "[app][skips]") {
+  ets::SkipsOptions o;
+  o.case_path = std::string(ETS_SOURCE_DIR) + "/cases/mcc_die.toml";
+  o.sets = {"particles.count=30", "container.radius=0.00155", "loading.increments=10"};
+  o.increments = 2;
+  o.repeats = 1;
+  std::ostringstream out;
+  const ets::SkipsReport r = ets::run_skips_bench(o, out);
+  INFO(out.str());
+  const char* expect[] = {"none", "neighbor_skin", "cap_fast_path", "reuse_factorization", "roundoff"};
+  REQUIRE(r.rows.size() == 5);
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    const ets::SkipsRow& row = r.rows[k];
+    CHECK(row.skip == expect[k]);
+    CHECK(row.status == "converged");
+    CHECK(row.increments_done == 2);
+    CHECK(row.seconds > 0.0);
+    CHECK(row.ratio > 0.0);
+    CHECK(row.max_difference >= 0.0);
+  }
+  CHECK(r.rows[0].ratio == 1.0);
+  CHECK(r.rows[0].neighbor_builds > 0);
+  CHECK(r.rows[1].neighbor_builds == 0);        // the list off: a grid per evaluation
+  CHECK(r.rows[1].max_difference == 0.0);       // the list gives the grid's bits
+  CHECK(r.rows[3].max_difference == 0.0);       // no Hessians with L-BFGS: the same run
+  CHECK(out.str().find("not exercised") != std::string::npos);
+
+  o.increments = 11;  // more than the case's schedule
+  CHECK_THROWS_AS(ets::run_skips_bench(o, out), ets::InputError);
+  o.increments = 1;
+  o.repeats = 0;
+  CHECK_THROWS_AS(ets::run_skips_bench(o, out), ets::InputError);
+}
