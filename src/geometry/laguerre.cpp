@@ -34,16 +34,6 @@ using Tds = CGAL::Triangulation_data_structure_3<VertexBase, CellBase>;
 using Regular = CGAL::Regular_triangulation_3<Kernel, Tds>;
 using WeightedPoint = Kernel::Weighted_point_3;
 
-// Twice the area of a convex face loop (a triangle fan from its first vertex).
-double twice_area(const PolyFace& f) {
-  Vec3 s = Vec3::Zero();
-  const Vec3& a = f.vertices[0];
-  for (std::size_t k = 1; k + 1 < f.vertices.size(); ++k) {
-    s += (f.vertices[k] - a).cross(f.vertices[k + 1] - a);
-  }
-  return s.norm();
-}
-
 // candidates[i]: the particles whose radical plane may bound C_i, i.e. the vertices joined to i
 // in the regular triangulation. A point that is no vertex (hidden) keeps no candidates and
 // `present[i]` false. The triangulation of fewer than four affinely independent points has
@@ -80,6 +70,7 @@ LaguerreCells laguerre_cells(const std::vector<Vec3>& x, const std::vector<doubl
   cells.volume.assign(n, 0.0);
   cells.neighbors.assign(n, {});
   cells.circumradius.assign(n, 0.0);
+  cells.faces.assign(n, {});
 
   std::vector<std::vector<int>> candidates(n);
   std::vector<char> present(n, 0);
@@ -93,13 +84,15 @@ LaguerreCells laguerre_cells(const std::vector<Vec3>& x, const std::vector<doubl
     if (!present[i]) continue;
     const ConvexPolyhedron cell =
         cell_polyhedron(x[i], cell_planes(i, x, R0, candidates[i], container), container);
-    cells.volume[i] = cell.volume();
-    cells.circumradius[i] = cell.max_vertex_distance();
+    CellGeometry g = cell_geometry(cell, x[i]);
+    cells.volume[i] = g.volume;
+    cells.circumradius[i] = g.circumradius;
     std::vector<int>& nb = cells.neighbors[i];
-    for (const PolyFace& f : cell.faces()) {
-      if (f.id >= 0 && twice_area(f) > 0.0) nb.push_back(f.id);
+    for (const CellFace& f : g.faces) {
+      if (f.id >= 0) nb.push_back(f.id);
     }
     std::sort(nb.begin(), nb.end());
+    cells.faces[i] = std::move(g.faces);
   }
   return cells;
 }

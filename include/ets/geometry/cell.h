@@ -21,4 +21,25 @@ std::vector<ClipPlane> cell_planes(int i, const std::vector<Vec3>& x,
 ConvexPolyhedron cell_polyhedron(const Vec3& xi, const std::vector<ClipPlane>& planes,
                                  const Container& container);
 
+/// One face of positive area of a cell: what Frenning's volume derivative needs.
+struct CellFace {
+  int id = 0;                    ///< the ClipPlane id (a particle, a wall, or kBoundingFaceId)
+  Vec3 n = Vec3::Zero();         ///< outward unit normal
+  double area = 0.0;             ///< A_f, m²
+  Vec3 centroid = Vec3::Zero();  ///< c_f, absolute coordinates, m
+  double perimeter = 0.0;        ///< m (half of it bounds the face's diameter)
+};
+
+/// Volume, circumradius (seen from x_i) and faces of positive area of one cell.
+struct CellGeometry {
+  double volume = 0.0;        ///< m³; 0 when empty
+  double circumradius = 0.0;  ///< m; 0 when empty
+  std::vector<CellFace> faces;
+  /// The vertices of every face loop relative to x_i (a vertex once per face it bounds), m.
+  std::vector<Vec3> vertices;
+};
+
+/// The geometry of `cell` (coordinates relative to xi, as cell_polyhedron makes them).
+CellGeometry cell_geometry(const ConvexPolyhedron& cell, const Vec3& xi);
+
 }  // namespace ets

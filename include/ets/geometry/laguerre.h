@@ -3,6 +3,7 @@
 // (ets-model.md §4 [choice]). The only file that sees CGAL is src/geometry/laguerre.cpp.
 #include <vector>
 
+#include "ets/geometry/cell.h"
 #include "ets/geometry/container.h"
 
 namespace ets {
@@ -15,6 +16,9 @@ struct LaguerreCells {
   std::vector<double> circumradius;
   /// Indices j of the particles sharing a face (of positive area) with C_i, ascending.
   std::vector<std::vector<int>> neighbors;
+  /// The faces of positive area of C_i (particles, walls, and in the die the bounding box's
+  /// side faces), in the polyhedron's order.
+  std::vector<std::vector<CellFace>> faces;
 };
 
 /// The cell of x_i has weight R0_i² (for equal radii: the Voronoi cell). Each cell is clipped
