@@ -4,12 +4,17 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <utility>
 
 #include "ets/geometry/ball_clip.h"
 #include "ets/geometry/ball_radius.h"
 #include "ets/geometry/cell.h"
 #include "ets/parallel.h"
 #include "ets/geometry/laguerre.h"
+#include "ets/geometry/linearised_volume.h"
+#include "ets/geometry/neighbor_grid.h"
+#include "ets/mechanics/contact_planes.h"
 #include "ets/model/pressure_law.h"
 #include "ets/model/volume_law.h"
 
@@ -39,13 +44,109 @@ double volume_feedback(const ClippedBall& ball, double R, double Vt) {
   return std::min(kMaxFeedback, 2.0 * M_PI * R * Vt / (S * ball.free_area));
 }
 
+
+// What the state of one particle needs of its cell: V, the planes that clip its ball, and the
+// circumradius (the upper end of the R bracket). A particle that skipped its cell has its R
+// already (solved in the skip test).
+struct CellInput {
+  double V = 0.0;
+  double circumradius = 0.0;
+  std::vector<ClipPlane> planes;
+  bool skipped = false;
+  BallRadius radius;
+};
+
+// The planes of C_i for the R solve: its face neighbours and every wall (as the uncached path).
+std::vector<ClipPlane> exact_planes(int i, const Bed& bed, const CellGeometry& g,
+                                    const Container& container) {
+  std::vector<int> nb;
+  for (const CellFace& f : g.faces)
+    if (f.id >= 0) nb.push_back(f.id);
+  std::sort(nb.begin(), nb.end());
+  return cell_planes(i, bed.x, bed.R0, nb, container);
+}
+
+// The exact cell of i from the particles within the interaction cutoff of a trial
+// circumradius ρ: a particle beyond it has h >= ρ (contact_planes.h), so when the clipped cell
+// (a superset of C_i) has circumradius <= ρ no other plane can cut it and it is C_i. Else ρ
+// grows past the circumradius found; the next cell, clipped by more planes, is no larger.
+CellGeometry local_cell(int i, const Bed& bed, const NeighborGrid& grid, double R0_max,
+                        double rho, const Container& container) {
+  for (;;) {
+    std::vector<int> candidates;
+    bool coincident = false;
+    grid.for_each_within(bed.x[i], interaction_cutoff(rho, bed.R0[i], R0_max), [&](int j) {
+      if (j == i) return;
+      if (bed.x[j] == bed.x[i]) coincident = true;
+      else candidates.push_back(j);
+    });
+    if (coincident) return {};  // no plane between them: an empty cell, reported as such
+    const ConvexPolyhedron cell = cell_polyhedron(
+        bed.x[i], cell_planes(i, bed.x, bed.R0, candidates, container), container);
+    CellGeometry g = cell_geometry(cell, bed.x[i]);
+    if (cell.empty() || g.circumradius <= rho) return g;
+    rho = 1.25 * g.circumradius;
+  }
+}
+
+// The volume above which the state of a particle does not depend on V (§2–§4): P̄ = H̄ for
+// V >= V1, the trial Vpl is Vpl^n for V >= Vpl^n (1 − H̄/κ), and it does not fill its cell
+// while Vt < V (1 − kFilledTolerance). A relative margin far above rounding makes each of
+// these tests come out the same on V_lin and on any V above V_lin − bound.
+double critical_volume(const Material& m, double Vpl_committed, double Vs) {
+  constexpr double kMargin = 1e-9;
+  const double V1 = pressure_limits(m).v1 * Vs;
+  const double fill = target_volume(m, Vpl_committed, m.hardness) / (1.0 - kFilledTolerance);
+  return std::max(V1, fill) * (1.0 + kMargin);
+}
+
+// The skip test of particle i: true (and `in` filled) when V_lin − bound lies above the
+// critical volume and the R solve from the planes within the interaction cutoff of the
+// estimated circumradius ρ ends inside ρ (then no other plane cuts the ball: R is exact).
+bool skip_cell(int i, const Bed& bed, const Container& container, const Material& material,
+               double Vpl_committed, double R_guess, const VolumeReference& ref,
+               const NeighborGrid& grid, double R0_max, CellInput& in) {
+  const LinearisedVolume lin = linearise_volume(ref, bed.x[i], bed.x, container);
+  if (!(lin.max_shift <= kMaxRelativeShift * bed.R0[i])) return false;
+  const double Vs = material.pressure_law_solid_volume(initial_volume(bed.R0[i]));
+  const double Vc = critical_volume(material, Vpl_committed, Vs);
+  if (!(lin.volume - lin.bound > Vc)) return false;
+
+  const double rho = lin.circumradius;
+  std::vector<ClipPlane> planes;
+  bool coincident = false;
+  grid.for_each_within(bed.x[i], interaction_cutoff(rho, bed.R0[i], R0_max), [&](int j) {
+    if (j == i) return;
+    if (bed.x[j] == bed.x[i]) {
+      coincident = true;
+      return;
+    }
+    const ClipPlane p = radical_plane(bed.x[i], bed.R0[i], bed.x[j], bed.R0[j], j);
+    if (p.h < rho) planes.push_back(p);
+  });
+  if (coincident) return false;
+  container.wall_planes(bed.x[i], rho, planes);
+  if (!(lin.volume - lin.bound - unseen_plane_bound(ref, lin, planes) > Vc)) return false;
+
+  const double P = mean_pressure(material, lin.volume, Vs);
+  const double Vpl = trial_plastic_volume(material, Vpl_committed, lin.volume, P, Vs);
+  const double Vt = target_volume(material, Vpl, P);
+  // R within 1e-9 of ρ: the root may lie beyond ρ, where planes left out could cut the ball.
+  constexpr double kInside = 1.0 - 1e-9;
+  const BallRadius radius = solve_ball_radius(planes, lin.volume, rho, Vt, R_guess);
+  if (radius.filled || !(radius.R < kInside * rho)) return false;
+  in = CellInput{lin.volume, rho, std::move(planes), true, radius};
+  return true;
+}
+
 }  // namespace
 
 double initial_volume(double R0) { return 4.0 * M_PI * R0 * R0 * R0 / 3.0; }
 
 StateUpdateSummary update_state(const Bed& bed, const Container& container,
                                 const Material& material,
-                                const std::vector<double>& Vpl_committed, ParticleState& state) {
+                                const std::vector<double>& Vpl_committed, ParticleState& state,
+                                VolumeCache* cache) {
   StateUpdateSummary out;
   const int n = bed.size();
   const bool first = state.size() != n;
@@ -60,7 +161,48 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
   state.feedback.resize(n);
 
   auto t0 = std::chrono::steady_clock::now();
-  const LaguerreCells cells = laguerre_cells(bed.x, bed.R0, container);
+  std::vector<CellInput> cells(n);
+  std::vector<char> exact(n, 1);
+  const bool cached = cache && static_cast<int>(cache->references.size()) == n;
+  const double R0_max = n > 0 ? *std::max_element(bed.R0.begin(), bed.R0.end()) : 0.0;
+  std::optional<NeighborGrid> grid;
+  if (cached) {
+    // A cell of 3·R0_max holds the interaction cutoff of a typical circumradius (≈ 1.5 R0).
+    grid.emplace(bed.x, 3.0 * R0_max);
+#pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallelParticles)
+    for (int i = 0; i < n; ++i) {
+      exact[i] = !skip_cell(i, bed, container, material, Vpl_committed[i], state.R[i],
+                            cache->references[i], *grid, R0_max, cells[i]);
+    }
+  }
+  const int need = static_cast<int>(std::count(exact.begin(), exact.end(), 1));
+  if (!cached || need > kRetessellateShare * n) {
+    // One tessellation gives every cell exactly: the skipped particles are redone with theirs.
+    LaguerreCells all = laguerre_cells(bed.x, bed.R0, container);
+    out.tessellated = true;
+    if (cache) cache->references.resize(n);
+#pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallelParticles)
+    for (int i = 0; i < n; ++i) {
+      exact[i] = 1;
+      cells[i] = CellInput{all.volume[i], all.circumradius[i],
+                           cell_planes(i, bed.x, bed.R0, all.neighbors[i], container), false, {}};
+      if (cache) {
+        cache->references[i] = volume_reference(
+            i, bed.x, CellGeometry{all.volume[i], all.circumradius[i], std::move(all.faces[i])},
+            container);
+      }
+    }
+  } else {
+#pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallelParticles)
+    for (int i = 0; i < n; ++i) {
+      if (!exact[i]) continue;
+      VolumeReference& ref = cache->references[i];
+      CellGeometry g = local_cell(i, bed, *grid, R0_max, 1.25 * ref.cell.circumradius, container);
+      cells[i] = CellInput{g.volume, g.circumradius, exact_planes(i, bed, g, container), false, {}};
+      ref = volume_reference(i, bed.x, std::move(g), container);
+    }
+  }
+  for (int i = 0; i < n; ++i) (exact[i] ? out.cells_exact : out.cells_skipped) += 1;
   out.seconds_tessellation = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
@@ -68,7 +210,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
   // serial loop that stops there would do.
   int count = n;
   for (int i = 0; i < n; ++i) {
-    const double V = cells.volume[i];
+    const double V = cells[i].V;
     if (!(V > 0.0)) {
       out.ok = false;
       out.message = "particle " + std::to_string(i) + " has an empty Laguerre cell (V = " +
@@ -82,17 +224,18 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
   std::vector<double> change(count), volume_change(count);
 #pragma omp parallel for schedule(dynamic, 16) if (count >= kMinParallelParticles)
   for (int i = 0; i < count; ++i) {
-    const double V = cells.volume[i];
+    const CellInput& cell = cells[i];
+    const double V = cell.V;
     const double V0 = initial_volume(bed.R0[i]);
     const double Vs = material.pressure_law_solid_volume(V0);
     const double P = mean_pressure(material, V, Vs);
     const double Vpl = trial_plastic_volume(material, Vpl_committed[i], V, P, Vs);
     const double Vt = target_volume(material, Vpl, P);
 
-    const std::vector<ClipPlane> planes =
-        cell_planes(i, bed.x, bed.R0, cells.neighbors[i], container);
-    const BallRadius radius = solve_ball_radius(planes, V, cells.circumradius[i], Vt, state.R[i]);
-
+    const std::vector<ClipPlane>& planes = cell.planes;
+    const BallRadius radius = cell.skipped
+                                  ? cell.radius
+                                  : solve_ball_radius(planes, V, cell.circumradius, Vt, state.R[i]);
     change[i] = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
     const ClippedBall ball = radius.filled ? ClippedBall{} : clip_ball(radius.R, planes);
     const double free_area = radius.filled ? 0.0 : ball.free_area;

@@ -1,10 +1,12 @@
 #pragma once
 // Step 3 of a load increment (ets-model.md §7): tessellate (CGAL), then per particle
-// V_i → P̄_i (§2) → Vpl_i (§3) → Vt_i → R_i (§4).
+// V_i → P̄_i (§2) → Vpl_i (§3) → Vt_i → R_i (§4). With a VolumeCache, only the cells whose
+// volume can matter are recomputed (docs/numerics.md, "Linearised cell volumes").
 #include <string>
 #include <vector>
 
 #include "ets/geometry/container.h"
+#include "ets/geometry/linearised_volume.h"
 #include "ets/mechanics/bed.h"
 #include "ets/model/material.h"
 
@@ -18,15 +20,43 @@ struct StateUpdateSummary {
   /// volume the ball gains or loses (0 for a filled cell). Well conditioned near filling, where
   /// R is a cube root of the cell's excess over Vt and A_free → 0.
   double volume_change = 0.0;
+  /// The cell stage: CGAL and clipping; with a VolumeCache also the linearisation and the R
+  /// solves of the particles that skipped their cell.
   double seconds_tessellation = 0.0;
   double seconds_radius = 0.0;
+  int cells_skipped = 0;  ///< particles updated from V_lin without their cell
+  int cells_exact = 0;    ///< particles updated from their exact cell
+  bool tessellated = false;  ///< the whole bed was tessellated with CGAL
+};
+
+/// The last exact cell of every particle, kept by the caller between the state updates of one
+/// compaction. Empty (or of another size): the next update tessellates the whole bed.
+struct VolumeCache {
+  std::vector<VolumeReference> references;
 };
 
 /// Updates `state` in place from the positions of `bed`. `Vpl_committed` holds the plastic
 /// volumes of the last converged increment. An empty `state` is initialised (change = +inf).
+///
+/// Without `cache` every cell is exact (one CGAL tessellation). With it, a particle whose
+/// linearised volume V_lin minus its error bound lies above its critical volume (where P̄ = H̄,
+/// Vpl = Vpl^n and the particle does not fill its cell, whatever V is) is updated without its
+/// cell: the same P̄, Vpl, Vt, and R from the planes of every particle within the interaction
+/// cutoff (exact), but state.V = V_lin. The others get exact cells: clipped locally, or by one
+/// CGAL tessellation when more than kRetessellateShare of the bed needs them. The result
+/// equals the uncached one to rounding, as long as the bound holds (numerics.md).
 StateUpdateSummary update_state(const Bed& bed, const Container& container,
                                 const Material& material,
-                                const std::vector<double>& Vpl_committed, ParticleState& state);
+                                const std::vector<double>& Vpl_committed, ParticleState& state,
+                                VolumeCache* cache = nullptr);
+
+/// Above this share of particles that need an exact cell, one CGAL tessellation of the whole
+/// bed replaces the local clips.
+inline constexpr double kRetessellateShare = 0.5;
+/// A particle whose reference faces moved by more than this times R0_i relative to it (the
+/// LinearisedVolume::max_shift) gets an exact cell: the bound is second order only for small
+/// shifts.
+inline constexpr double kMaxRelativeShift = 0.1;
 
 /// V0_i = (4/3)π R0_i³.
 double initial_volume(double R0);
