@@ -96,6 +96,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   options.max_seconds = spec.solver.max_seconds;
   options.neighbor_skin = spec.solver.neighbor_skin;
   options.cap_fast_path = spec.solver.cap_fast_path;
+  options.linearised_volumes = spec.solver.linearised_volumes;
   options.extrapolate = spec.solver.method == Method::Newton || spec.solver.method == Method::Auto;
   options.validate();
   const auto minimizer = make_minimizer(spec.solver.method, kSolveMargin * spec.solver.tolerance,
@@ -142,6 +143,9 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   summary.neighbor_builds = c.neighbor_builds;
   summary.symbolic_analyses = c.symbolic_analyses;
   summary.warm_starts = c.warm_starts;
+  summary.cells_skipped = c.cells_skipped;
+  summary.cells_exact = c.cells_exact;
+  summary.tessellations = c.tessellations;
   summary.seconds.total = seconds_since(t0) + summary.seconds.fill;
   summary.case_path = spec.path;
   summary.case_text = spec.text;

@@ -48,10 +48,14 @@ VerifyReport verify_result(const std::string& dir) {
     report.message = "state update failed: " + up.message;
     return report;
   }
+  // With linearised volumes the stored V of a particle that skipped its cell is V_lin, off the
+  // exact V by its linearisation error; its P̄, Vpl and R do not depend on V (state_update.h).
+  const bool exact_volumes = !spec.solver.linearised_volumes;
   for (int i = 0; i < bed.size(); ++i)
     report.state_deviation =
         std::max({report.state_deviation, rel(state.P[i], table.state.P[i]),
-                  rel(state.R[i], table.state.R[i]), rel(state.V[i], table.state.V[i]),
+                  rel(state.R[i], table.state.R[i]),
+                  exact_volumes ? rel(state.V[i], table.state.V[i]) : 0.0,
                   rel(state.Vpl[i], table.state.Vpl[i])});
 
   double mean_R0 = 0.0;

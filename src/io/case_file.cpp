@@ -68,7 +68,7 @@ const std::vector<Section>& schema() {
                    "adaptive", "min_step", "max_step"}},
       {"solver",
        {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations", "max_seconds",
-        "neighbor_skin", "cap_fast_path", "reuse_factorization"}},
+        "neighbor_skin", "cap_fast_path", "reuse_factorization", "linearised_volumes"}},
       {"output", {"dir", "vtk_every"}},
   };
   return sections;
@@ -504,6 +504,7 @@ SolverSpec read_solver(const Reader& r) {
   s.neighbor_skin = r.real("solver", "neighbor_skin", Range{0.0, 1.0}, "", s.neighbor_skin);
   s.cap_fast_path = r.boolean("solver", "cap_fast_path").value_or(s.cap_fast_path);
   s.reuse_factorization = r.boolean("solver", "reuse_factorization").value_or(s.reuse_factorization);
+  s.linearised_volumes = r.boolean("solver", "linearised_volumes").value_or(s.linearised_volumes);
   return s;
 }
 
@@ -689,6 +690,7 @@ std::string final_case_text(const CaseSpec& spec, const Container& c,
   solver.insert("neighbor_skin", s.neighbor_skin);
   solver.insert("cap_fast_path", s.cap_fast_path);
   solver.insert("reuse_factorization", s.reuse_factorization);
+  solver.insert("linearised_volumes", s.linearised_volumes);
 
   toml::table output;
   output.insert("dir", spec.output.dir);

@@ -68,6 +68,9 @@ std::string summary_json(const RunSummary& s) {
   w.key("hessians").value(s.hessians);
   w.key("neighbor_builds").value(s.neighbor_builds);
   w.key("symbolic_analyses").value(s.symbolic_analyses);
+  w.key("cells_skipped").value(s.cells_skipped);
+  w.key("cells_exact").value(s.cells_exact);
+  w.key("tessellations").value(s.tessellations);
   w.end_object();
 
   w.key("seconds").begin_object();

@@ -314,9 +314,13 @@ class IncrementSolver {
 
   StateUpdateSummary update(const Bed& bed, const Container& container,
                             const std::vector<double>& Vpl_committed, ParticleState& state) {
-    const StateUpdateSummary up = update_state(bed, container, material_, Vpl_committed, state);
+    const StateUpdateSummary up = update_state(bed, container, material_, Vpl_committed, state,
+                                               options_.linearised_volumes ? &volumes_ : nullptr);
     summary_.seconds_tessellation += up.seconds_tessellation;
     summary_.seconds_geometry += up.seconds_radius;
+    summary_.cells_skipped += up.cells_skipped;
+    summary_.cells_exact += up.cells_exact;
+    summary_.tessellations += up.tessellated;
     return up;
   }
 
@@ -369,6 +373,9 @@ class IncrementSolver {
   const Totals& totals_;
   CompactionSummary& summary_;
   const Clock::time_point start_;
+  // The last exact cells, kept across the updates of every increment: a reference stays valid
+  // for any later positions (it holds its own), so a rejected attempt leaves nothing to undo.
+  VolumeCache volumes_;
 };
 
 // The extrapolating predictor: x_{n+1} ≈ x_n + (Δλ_{n+1}/Δλ_n)(x_n − x_{n−1}) from the last two
@@ -469,9 +476,7 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
   // The state of the initial bed; its positions are taken as they are (a poured bed is in
   // equilibrium under its weight, which the compaction leaves out).
   {
-    const StateUpdateSummary up = update_state(bed, container, material, Vpl_committed, state);
-    summary.seconds_tessellation += up.seconds_tessellation;
-    summary.seconds_geometry += up.seconds_radius;
+    const StateUpdateSummary up = solver.update(bed, container, Vpl_committed, state);
     if (!up.ok) {
       summary.message = "initial state: " + up.message;
       return summary;

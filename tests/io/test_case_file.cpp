@@ -107,6 +107,9 @@ TEST_CASE("case file: the demo case is read with its defaults", "[io][case]") {
   CHECK(s.solver.stagger == Stagger::Converged);
   CHECK(s.solver.max_passes == 50);
   CHECK(s.solver.max_iterations == 20000);
+  CHECK_FALSE(s.solver.linearised_volumes);
+  CHECK(parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nlinearised_volumes = true"))
+            .solver.linearised_volumes);
   CHECK(s.output.dir == "results/mcc_die");
   CHECK(s.output.vtk_every == 10);
   CHECK(std::string(to_string(Method::Fire)) == "fire");
@@ -161,6 +164,9 @@ TEST_CASE("case file: every error names the key and the value", "[io][case]") {
                             Contains("expected an integer"));
     REQUIRE_THROWS_WITH(parse(edit(kCylinder, "densification = true", "densification = 1")),
                         Contains("material.densification") && Contains("boolean"));
+    REQUIRE_THROWS_WITH(
+        parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nlinearised_volumes = \"yes\"")),
+        Contains("solver.linearised_volumes") && Contains("\"yes\"") && Contains("boolean"));
     REQUIRE_THROWS_WITH(parse(edit(kBox, "size = [4e-3, 4e-3, 6e-3]", "size = [4e-3, 4e-3]")),
                         Contains("container.size") && Contains("[0.004, 0.004]") &&
                             Contains("3"));

@@ -7,7 +7,9 @@ namespace ets {
 struct VerifyReport {
   double residual_ratio = 0.0;    ///< max_i |f_i| / F̄ with the recomputed state
   double tolerance = 0.0;         ///< the case's solver.tolerance
-  double state_deviation = 0.0;   ///< max relative difference of recomputed and stored P̄, R, V
+  /// max relative difference of recomputed and stored P̄, R, Vpl and V (V only without
+  /// solver.linearised_volumes: a skipped cell stores V_lin)
+  double state_deviation = 0.0;
   double upper_punch_pressure = 0.0, lower_punch_pressure = 0.0;  ///< Pa
   int particles = 0;
   bool passed = false;            ///< residual <= tolerance and the stored state reproduces

@@ -61,6 +61,7 @@ struct SolverSpec {
   double neighbor_skin = kDefaultNeighborSkin;
   bool cap_fast_path = true;           ///< closed-form caps where no contact discs meet
   bool reuse_factorization = true;     ///< keep CHOLMOD's symbolic analysis while the pattern holds
+  bool linearised_volumes = false;     ///< skip the cells that cannot matter (state_update.h)
 };
 
 struct OutputSpec {

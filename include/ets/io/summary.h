@@ -28,6 +28,9 @@ struct RunSummary {
   int neighbor_builds = 0;       ///< Verlet lists built (solver.neighbor_skin > 0)
   int symbolic_analyses = 0;     ///< CHOLMOD symbolic analyses (Newton)
   int warm_starts = 0;           ///< increments started from another run's state (scans, sensitivities, fits)
+  int cells_skipped = 0;         ///< particle state updates from a linearised volume (no cell)
+  int cells_exact = 0;           ///< particle state updates from an exact cell
+  int tessellations = 0;         ///< CGAL tessellations of the whole bed
   struct Seconds {
     double total = 0.0, fill = 0.0, tessellation = 0.0, geometry = 0.0, minimisation = 0.0,
            factorization = 0.0, output = 0.0;

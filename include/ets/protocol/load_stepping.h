@@ -42,6 +42,9 @@ struct LoadSteppingOptions {
   /// neighbour grid per evaluation); neighbor_list.h.
   double neighbor_skin = 0.0;
   bool cap_fast_path = true;           ///< PotentialData::cap_fast_path of every pass
+  /// Skip the cells whose volume cannot change the state (state_update.h, VolumeCache):
+  /// linearised volumes between exact ones, CGAL only when many cells need recomputing.
+  bool linearised_volumes = false;
   /// Throws InputError (file "loading"/"solver", the key and its range) on a bad field.
   void validate() const;
 };
@@ -76,6 +79,9 @@ struct CompactionSummary {
   int neighbor_builds = 0;            ///< Verlet lists built (one per pass at least; 0 without)
   int symbolic_analyses = 0;          ///< CHOLMOD symbolic analyses (Newton)
   int warm_starts = 0;                ///< converged (sub-)steps started from the WarmStart's state
+  int cells_skipped = 0;   ///< particle updates from a linearised volume, without the cell
+  int cells_exact = 0;     ///< particle updates from an exact cell
+  int tessellations = 0;   ///< CGAL tessellations of the whole bed
 };
 
 class WarmStart;
