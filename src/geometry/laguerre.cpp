@@ -71,6 +71,7 @@ LaguerreCells laguerre_cells(const std::vector<Vec3>& x, const std::vector<doubl
   cells.neighbors.assign(n, {});
   cells.circumradius.assign(n, 0.0);
   cells.faces.assign(n, {});
+  cells.vertices.assign(n, {});
 
   std::vector<std::vector<int>> candidates(n);
   std::vector<char> present(n, 0);
@@ -93,6 +94,7 @@ LaguerreCells laguerre_cells(const std::vector<Vec3>& x, const std::vector<doubl
     }
     std::sort(nb.begin(), nb.end());
     cells.faces[i] = std::move(g.faces);
+    cells.vertices[i] = std::move(g.vertices);
   }
   return cells;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <utility>
 
+#include "ets/geometry/ball_clip.h"
 #include "ets/geometry/polyhedron.h"
 
 namespace ets {
@@ -80,7 +81,7 @@ LinearisedVolume linearise_volume(const VolumeReference& ref, const Vec3& xi,
 double unseen_plane_bound(const VolumeReference& ref, const LinearisedVolume& lin,
                           const std::vector<ClipPlane>& planes) {
   const double slack = kVertexShift * lin.max_shift;
-  const double section = M_PI * lin.circumradius * lin.circumradius;
+  const double rho = lin.circumradius;
   double bound = 0.0;
   for (const ClipPlane& p : planes) {
     if (!(p.h < lin.circumradius)) continue;  // beyond every point of the cell
@@ -90,7 +91,12 @@ double unseen_plane_bound(const VolumeReference& ref, const LinearisedVolume& li
     double extent = 0.0;
     for (const Vec3& v : ref.cell.vertices) extent = std::max(extent, v.dot(p.n));
     const double depth = extent + slack - p.h;
-    if (depth > 0.0) bound += depth * section;
+    if (!(depth > 0.0)) continue;
+    // The part cut off lies in B(x_i, ρ) beyond the plane, within `depth` of it: in the cap of
+    // B beyond h, and in a slab whose sections of B are at most π(ρ² − h²) (h > 0).
+    const double h = std::max(p.h, -rho);
+    const double section = M_PI * (h > 0.0 ? rho * rho - h * h : rho * rho);
+    bound += std::min(cap_volume(rho, h), depth * section);
   }
   return bound;
 }

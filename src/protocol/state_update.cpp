@@ -188,7 +188,8 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
                            cell_planes(i, bed.x, bed.R0, all.neighbors[i], container), false, {}};
       if (cache) {
         cache->references[i] = volume_reference(
-            i, bed.x, CellGeometry{all.volume[i], all.circumradius[i], std::move(all.faces[i])},
+            i, bed.x, CellGeometry{all.volume[i], all.circumradius[i], std::move(all.faces[i]),
+                         std::move(all.vertices[i])},
             container);
       }
     }

@@ -45,7 +45,8 @@ std::vector<VolumeReference> references(const Scene& s) {
   std::vector<VolumeReference> refs;
   for (int i = 0; i < s.bed.size(); ++i)
     refs.push_back(volume_reference(
-        i, s.bed.x, CellGeometry{cells.volume[i], cells.circumradius[i], std::move(cells.faces[i])},
+        i, s.bed.x, CellGeometry{cells.volume[i], cells.circumradius[i], std::move(cells.faces[i]),
+                     std::move(cells.vertices[i])},
         s.die));
   return refs;
 }
@@ -131,7 +132,7 @@ TEST_CASE("linearised volume: exact recomputation after displacements lies withi
     Container die = s.die;
     die.hi.z() -= jitter * R0;
     const LaguerreCells cells = laguerre_cells(x, s.bed.R0, die);
-    int within = 0, violated = 0, rho_violated = 0;
+    int within = 0, violated = 0, rho_violated = 0, appeared = 0;
     std::vector<double> ratio;
     double worst_error = 0.0;
     for (int i = 0; i < s.bed.size(); ++i) {
@@ -144,6 +145,11 @@ TEST_CASE("linearised volume: exact recomputation after displacements lies withi
       die.wall_planes(x[i], lin.circumradius, planes);
       const double bound = lin.bound + unseen_plane_bound(refs[i], lin, planes);
       const double error = std::abs(cells.volume[i] - lin.volume);
+      // A face that the reference lacks: the unseen-plane part of the bound has work to do.
+      appeared += std::any_of(cells.faces[i].begin(), cells.faces[i].end(), [&](const CellFace& f) {
+        return std::none_of(refs[i].cell.faces.begin(), refs[i].cell.faces.end(),
+                            [&](const CellFace& g) { return g.id == f.id; });
+      });
       violated += !(error <= bound);
       rho_violated += !(cells.circumradius[i] <= lin.circumradius);
       worst_error = std::max(worst_error, error / cells.volume[i]);
@@ -152,13 +158,15 @@ TEST_CASE("linearised volume: exact recomputation after displacements lies withi
     std::sort(ratio.begin(), ratio.end());
     const double median = ratio.empty() ? 0.0 : ratio[ratio.size() / 2];
     WARN("jitter " << jitter << " R0: " << within << " of " << s.bed.size()
-                   << " cells within the shift limit, worst |V - V_lin|/V " << worst_error
+                   << " cells within the shift limit (" << appeared
+                   << " with a new face), worst |V - V_lin|/V " << worst_error
                    << ", median bound/error " << median);
     CHECK(within > s.bed.size() / 2);
+    if (jitter >= 0.01) CHECK(appeared > 0);
     CHECK(violated == 0);
     CHECK(rho_violated == 0);
     // A conservative estimate (numerics.md): random shifts partly cancel in the second-order
-    // term, which the bound adds up in magnitude; it measured ≈ 700× the error. Looser than
+    // term, which the bound adds up in magnitude; it measured 1500–5000× the error. Looser than
     // 1e4× would make the skip recompute cells it need not.
     CHECK(median >= 1.0);
     CHECK(median < 1e4);

@@ -19,6 +19,8 @@ struct LaguerreCells {
   /// The faces of positive area of C_i (particles, walls, and in the die the bounding box's
   /// side faces), in the polyhedron's order.
   std::vector<std::vector<CellFace>> faces;
+  /// The vertices of C_i relative to x_i (CellGeometry::vertices).
+  std::vector<std::vector<Vec3>> vertices;
 };
 
 /// The cell of x_i has weight R0_i² (for equal radii: the Voronoi cell). Each cell is clipped

@@ -49,8 +49,9 @@ LinearisedVolume linearise_volume(const VolumeReference& ref, const Vec3& xi,
 /// reference can cut from the current cell. The current cell lies within kVertexShift·
 /// lin.max_shift of the reference cell (the estimate behind LinearisedVolume::circumradius), so
 /// a plane at h reaches at most t = s(n) + kVertexShift·max_shift − h into it, s(n) the
-/// reference cell's extent along n; the part cut off is a slab of depth t of a cell within
-/// B(x_i, ρ): at most t·πρ². Σ over the planes with t > 0.
+/// reference cell's extent along n; the part cut off lies in B(x_i, ρ) beyond the plane and
+/// within t of it: at most min(cap_volume(ρ, h), t·π(ρ² − h²)) (πρ² for h <= 0). Σ over the
+/// planes with t > 0.
 double unseen_plane_bound(const VolumeReference& ref, const LinearisedVolume& lin,
                           const std::vector<ClipPlane>& planes);
 

@@ -51,8 +51,10 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
                                 VolumeCache* cache = nullptr);
 
 /// Above this share of particles that need an exact cell, one CGAL tessellation of the whole
-/// bed replaces the local clips.
-inline constexpr double kRetessellateShare = 0.5;
+/// bed replaces the local clips. A local clip (grid candidates within the cutoff) measured 1.27
+/// times the CGAL cost per cell on 1000 granules (numerics.md), so CGAL wins above ~0.79; it
+/// also renews every reference, hence a little below.
+inline constexpr double kRetessellateShare = 0.75;
 /// A particle whose reference faces moved by more than this times R0_i relative to it (the
 /// LinearisedVolume::max_shift) gets an exact cell: the bound is second order only for small
 /// shifts.
