@@ -44,7 +44,6 @@ double volume_feedback(const ClippedBall& ball, double R, double Vt) {
   return std::min(kMaxFeedback, 2.0 * M_PI * R * Vt / (S * ball.free_area));
 }
 
-
 // What the state of one particle needs of its cell: V, the planes that clip its ball, and the
 // circumradius (the upper end of the R bracket). A particle that skipped its cell has its R
 // already (solved in the skip test).
