@@ -19,14 +19,17 @@ namespace {
 
 struct Skip {
   const char* key;
-  const char* off;  // the --set that switches it off
+  const char* toggle;  // the --set that switches it away from its default
+  bool on_by_default;
 };
 
-// Every skip of [solver], off alone against all on.
+// Every skip of [solver] switched alone against the defaults: those on by default off, the
+// linearised volumes (off by default: docs/numerics.md) on.
 constexpr Skip kSkips[] = {
-    {"neighbor_skin", "solver.neighbor_skin=0"},
-    {"cap_fast_path", "solver.cap_fast_path=false"},
-    {"reuse_factorization", "solver.reuse_factorization=false"},
+    {"neighbor_skin", "solver.neighbor_skin=0", true},
+    {"cap_fast_path", "solver.cap_fast_path=false", true},
+    {"reuse_factorization", "solver.reuse_factorization=false", true},
+    {"linearised_volumes", "solver.linearised_volumes=true", false},
 };
 
 double relative(double a, double b) {
@@ -75,7 +78,7 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
   const double D0 = Vtrue / initial.container.volume();
   const double D_goal = solid_fraction_after(D0, base.loading.target_solid_fraction, o.increments,
                                              base.loading.increments);
-  out << "skips: " << o.case_path << ", " << initial.bed.size() << " granules, D0 = " << D0 << ", "
+  out << "skips (ratio: seconds of the row over the defaults'): " << o.case_path << ", " << initial.bed.size() << " granules, D0 = " << D0 << ", "
       << o.increments << " increments to D = " << D_goal << ", " << o.repeats
       << " repeats per configuration (median seconds)\n" << std::flush;
 
@@ -86,7 +89,7 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
 
   SkipsReport report;
   report.rows.push_back({"none", ""});
-  for (const Skip& s : kSkips) report.rows.push_back({s.key, s.off});
+  for (const Skip& s : kSkips) report.rows.push_back({s.key, s.toggle, s.on_by_default});
   report.rows.push_back({"roundoff", ""});
   InitialBed shifted = initial;  // x_i + kRoundoffShift·R0_i·(±1, ±1, ±1), a fixed pattern
   for (int i = 0; i < shifted.bed.size(); ++i)
@@ -111,6 +114,9 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
       row.hessians = s.hessians;
       row.neighbor_builds = s.neighbor_builds;
       row.symbolic_analyses = s.symbolic_analyses;
+      row.cells_skipped = s.cells_skipped;
+      row.cells_exact = s.cells_exact;
+      row.tessellations = s.tessellations;
       curves[c] = r.rows;
     }
 
@@ -119,16 +125,17 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
     row.seconds = median(seconds[c]);
     row.ratio = report.rows[0].seconds > 0.0 ? row.seconds / report.rows[0].seconds : 0.0;
     row.max_difference = c == 0 ? 0.0 : largest_difference(curves[0], curves[c]);
-    const std::string label = row.skip == "none"       ? "all on"
-                              : row.skip == "roundoff" ? "all on, bed moved 1e-12 R0"
-                                                       : "off: " + row.skip;
-    char line[340];
+    const std::string label = row.skip == "none"       ? "defaults"
+                              : row.skip == "roundoff" ? "defaults, bed moved 1e-12 R0"
+                                                       : (row.off ? "off: " : "on: ") + row.skip;
+    char line[420];
     std::snprintf(line, sizeof line,
                   "  %-26s %-10s %2d increments  %9.3f s  ratio off/on %5.2f  %8d evaluations  "
-                  "%5d Hessians  %6d Verlet builds  %5d symbolic analyses  max |dP|/P %.2e\n",
+                  "%5d Hessians  %6d Verlet builds  %5d symbolic analyses  cells %d skipped, %d exact, %d "
+                  "tessellations  max |dP|/P %.2e\n",
                   label.c_str(), row.status.c_str(), row.increments_done, row.seconds, row.ratio,
                   row.evaluations, row.hessians, row.neighbor_builds, row.symbolic_analyses,
-                  row.max_difference);
+                  row.cells_skipped, row.cells_exact, row.tessellations, row.max_difference);
     out << line;
     if (row.skip == "reuse_factorization" && row.hessians == 0)
       out << "    (no Hessians: this solver.method forms none, so this skip is not exercised; try "

@@ -17,11 +17,14 @@ TEST_CASE("bench skips on a tiny bed: rows, ratios, differences", "[app][skips]"
   std::ostringstream out;
   const ets::SkipsReport r = ets::run_skips_bench(o, out);
   INFO(out.str());
-  const char* expect[] = {"none", "neighbor_skin", "cap_fast_path", "reuse_factorization", "roundoff"};
-  REQUIRE(r.rows.size() == 5);
+  const char* expect[] = {"none", "neighbor_skin", "cap_fast_path", "reuse_factorization",
+                          "linearised_volumes", "roundoff"};
+  const bool off[] = {false, true, true, true, false, false};
+  REQUIRE(r.rows.size() == 6);
   for (std::size_t k = 0; k < r.rows.size(); ++k) {
     const ets::SkipsRow& row = r.rows[k];
     CHECK(row.skip == expect[k]);
+    CHECK(row.off == off[k]);
     CHECK(row.status == "converged");
     CHECK(row.increments_done == 2);
     CHECK(row.seconds > 0.0);
@@ -34,6 +37,9 @@ TEST_CASE("bench skips on a tiny bed: rows, ratios, differences", "[app][skips]"
   CHECK(r.rows[1].max_difference == 0.0);       // the list gives the grid's bits
   CHECK(r.rows[3].max_difference == 0.0);       // no Hessians with L-BFGS: the same run
   CHECK(out.str().find("not exercised") != std::string::npos);
+  CHECK(r.rows[0].cells_skipped == 0);          // linearised volumes are off by default
+  CHECK(r.rows[4].cells_skipped > 0);           // a loose bed: most cells far above V1
+  CHECK(r.rows[4].max_difference <= 1e-4);      // the same state (to the solve tolerance)
 
   o.increments = 11;  // more than the case's schedule
   CHECK_THROWS_AS(ets::run_skips_bench(o, out), ets::InputError);

@@ -1,10 +1,11 @@
 #pragma once
 // `ets bench skips [CASE.toml]` (issue 4: what each skip saves, and that it changes nothing).
 // Fills the case's bed once, then runs the first `increments` increments of the case's own
-// load schedule with every skip on, and with each skip switched off alone, `repeats` times in
-// turn (so that a noisy machine slows all configurations alike). Prints per configuration the
-// median compaction seconds, the time ratio off/on, the evaluations, the skip's counters, and
-// the largest relative difference of the punch and die-wall pressures from the all-on curve.
+// load schedule with the default settings, and with each skip switched alone away from its
+// default (those on by default off, solver.linearised_volumes on), `repeats` times in turn (so
+// that a noisy machine slows all configurations alike). Prints per configuration the median
+// compaction seconds, the time ratio to the defaults, the evaluations, the skips' counters, and
+// the largest relative difference of the punch and die-wall pressures from the default curve.
 // A last row runs all on from the bed moved by roundoff (1e-12 R0 per coordinate): on random
 // beds that alone can pick another branch of equilibria at coarse increments, and its
 // difference is the floor against which the skips' differences are read.
@@ -25,17 +26,20 @@ struct SkipsOptions {
 };
 
 struct SkipsRow {
-  /// The solver key switched off ("none": every skip on; "roundoff": all on, bed moved by
+  /// The solver key switched ("none": the defaults; "roundoff": the defaults, bed moved by
   /// kRoundoffShift).
   std::string skip;
-  std::string setting;            ///< its --set text ("" for "none")
+  std::string setting;            ///< its --set text ("" for "none" and "roundoff")
+  bool off = false;               ///< the row switches a default-on skip off (else on, or none)
   std::string status;             ///< of the first repeat
   int increments_done = 0, evaluations = 0, hessians = 0;
   int neighbor_builds = 0, symbolic_analyses = 0;
+  int cells_skipped = 0, cells_exact = 0, tessellations = 0;  ///< the linearised-volume counters
   double seconds = 0.0;           ///< median compaction time (tessellation + geometry + minimisation), s
-  double ratio = 1.0;             ///< seconds over the all-on seconds: what the skip saves
+  /// seconds over the defaults' seconds: what a default-on skip saves (> 1 when it is off)
+  double ratio = 1.0;
   /// max over the increments both reached of |ΔP|/P for the upper punch and die-wall pressures
-  /// against the all-on run (0 for "none").
+  /// against the defaults' run (0 for "none").
   double max_difference = 0.0;
 };
 
@@ -43,7 +47,7 @@ struct SkipsRow {
 inline constexpr double kRoundoffShift = 1e-12;
 
 struct SkipsReport {
-  std::vector<SkipsRow> rows;     ///< "none" first, then one per skip
+  std::vector<SkipsRow> rows;     ///< "none" first, then one per skip, then "roundoff"
 };
 
 SkipsReport run_skips_bench(const SkipsOptions& options, std::ostream& out);
