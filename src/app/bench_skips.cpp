@@ -32,17 +32,22 @@ constexpr Skip kSkips[] = {
     {"linearised_volumes", "solver.linearised_volumes=true", false},
 };
 
-double relative(double a, double b) {
-  const double scale = std::max(std::abs(a), std::abs(b));
-  return scale > 0.0 ? std::abs(a - b) / scale : 0.0;
+// max_k |a_k − b_k| over the largest |a_k|: a difference at first contact, where the pressures
+// are near zero, counts against the curve's scale, not its own.
+double largest_difference(const std::vector<CurveRow>& a, const std::vector<CurveRow>& b,
+                          double CurveRow::*pressure) {
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) {
+    worst = std::max(worst, std::abs(a[k].*pressure - b[k].*pressure));
+    scale = std::max(scale, std::abs(a[k].*pressure));
+  }
+  return scale > 0.0 ? worst / scale : worst;
 }
 
-double largest_difference(const std::vector<CurveRow>& a, const std::vector<CurveRow>& b) {
-  double worst = 0.0;
-  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k)
-    worst = std::max({worst, relative(a[k].upper_punch_pressure, b[k].upper_punch_pressure),
-                      relative(a[k].die_wall_pressure, b[k].die_wall_pressure)});
-  return worst;
+std::string label(const SkipsRow& row) {
+  if (row.skip == "none") return "defaults";
+  if (row.skip == "roundoff") return "defaults, bed moved 1e-12 R0";
+  return (row.off ? "off: " : "on: ") + row.skip;
 }
 
 double median(std::vector<double> v) {
@@ -107,6 +112,8 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
           compact_case(read_case(o.case_path, sets), row.skip == "roundoff" ? shifted : initial, log);
       const RunSummary& s = r.summary;
       seconds[c].push_back(s.seconds.tessellation + s.seconds.geometry + s.seconds.minimisation);
+      out << "  repeat " << repeat + 1 << "/" << o.repeats << "  " << label(row) << ": " << s.status
+          << ", " << seconds[c].back() << " s\n" << std::flush;
       if (repeat > 0) continue;
       row.status = s.status;
       row.increments_done = s.increments_done;
@@ -124,16 +131,16 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
     SkipsRow& row = report.rows[c];
     row.seconds = median(seconds[c]);
     row.ratio = report.rows[0].seconds > 0.0 ? row.seconds / report.rows[0].seconds : 0.0;
-    row.max_difference = c == 0 ? 0.0 : largest_difference(curves[0], curves[c]);
-    const std::string label = row.skip == "none"       ? "defaults"
-                              : row.skip == "roundoff" ? "defaults, bed moved 1e-12 R0"
-                                                       : (row.off ? "off: " : "on: ") + row.skip;
+    row.max_difference =
+        c == 0 ? 0.0
+               : std::max(largest_difference(curves[0], curves[c], &CurveRow::upper_punch_pressure),
+                          largest_difference(curves[0], curves[c], &CurveRow::die_wall_pressure));
     char line[420];
     std::snprintf(line, sizeof line,
-                  "  %-26s %-10s %2d increments  %9.3f s  ratio off/on %5.2f  %8d evaluations  "
+                  "  %-26s %-10s %2d increments  %9.3f s  ratio %5.2f  %8d evaluations  "
                   "%5d Hessians  %6d Verlet builds  %5d symbolic analyses  cells %d skipped, %d exact, %d "
-                  "tessellations  max |dP|/P %.2e\n",
-                  label.c_str(), row.status.c_str(), row.increments_done, row.seconds, row.ratio,
+                  "tessellations  max |dP|/max P %.2e\n",
+                  label(row).c_str(), row.status.c_str(), row.increments_done, row.seconds, row.ratio,
                   row.evaluations, row.hessians, row.neighbor_builds, row.symbolic_analyses,
                   row.cells_skipped, row.cells_exact, row.tessellations, row.max_difference);
     out << line;

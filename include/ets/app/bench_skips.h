@@ -38,8 +38,8 @@ struct SkipsRow {
   double seconds = 0.0;           ///< median compaction time (tessellation + geometry + minimisation), s
   /// seconds over the defaults' seconds: what a default-on skip saves (> 1 when it is off)
   double ratio = 1.0;
-  /// max over the increments both reached of |ΔP|/P for the upper punch and die-wall pressures
-  /// against the defaults' run (0 for "none").
+  /// The larger, for the upper punch and the die-wall pressure, of max_k |ΔP_k| / max_k P_k over
+  /// the increments both runs reached, against the defaults' run (0 for "none").
   double max_difference = 0.0;
 };
 
