@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "ets/app/run_case.h"
+#include "ets/app/schedule_prefix.h"
 #include "ets/error.h"
 #include "ets/io/case_file.h"
 #include "ets/io/results.h"
@@ -39,10 +40,6 @@ double peak_rss_mb() {
 }
 
 }  // namespace
-
-double solid_fraction_after(double D0, double D_target, int k, int m) {
-  return 1.0 / (1.0 / D0 + (static_cast<double>(k) / m) * (1.0 / D_target - 1.0 / D0));
-}
 
 double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) {
   double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
@@ -81,12 +78,7 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
     throw InputError(o.case_path, "container.shape", "box", "a cylindrical die (\"cylinder\")");
   if (base.particles.count < 1)
     throw InputError(o.case_path, "particles.count", "(none)", "a filled bed: particles.count >= 1");
-  if (base.loading.control != Control::Displacement || base.loading.adaptive)
-    throw InputError(o.case_path, "loading", "force control or adaptive",
-                     "displacement control with fixed increments");
-  if (o.increments > base.loading.increments)
-    throw InputError("bench scaling", "--increments", std::to_string(o.increments),
-                     "at most the case's loading.increments (" + std::to_string(base.loading.increments) + ")");
+  require_schedule_prefix(base, "bench scaling", o.increments);
 
   std::vector<int> Ns = o.particles;
   std::sort(Ns.begin(), Ns.end());

@@ -6,7 +6,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "ets/app/bench_scaling.h"
+#include "ets/app/schedule_prefix.h"
 #include "ets/app/run_case.h"
 #include "ets/error.h"
 #include "ets/io/case_file.h"
@@ -70,12 +70,7 @@ void SkipsOptions::validate() const {
 SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
   o.validate();
   const CaseSpec base = read_case(o.case_path, o.sets);  // bad input fails before any run
-  if (base.loading.control != Control::Displacement || base.loading.adaptive)
-    throw InputError(o.case_path, "loading", "force control or adaptive",
-                     "displacement control with fixed increments");
-  if (o.increments > base.loading.increments)
-    throw InputError("bench skips", "--increments", std::to_string(o.increments),
-                     "at most the case's loading.increments (" + std::to_string(base.loading.increments) + ")");
+  require_schedule_prefix(base, "bench skips", o.increments);
 
   const InitialBed initial = make_initial_bed(base);
   double Vtrue = 0.0;

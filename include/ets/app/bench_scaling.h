@@ -58,10 +58,6 @@ struct ScalingReport {
 
 ScalingReport run_scaling(const ScalingOptions& options, std::ostream& out);
 
-/// Solid fraction after k of m equal steps of the punch from D0 towards D_target (the height
-/// moves linearly and D ∝ 1/height): where the first k increments of a case's schedule end.
-double solid_fraction_after(double D0, double D_target, int k, int m);
-
 /// Least-squares slope of log y against log x over the points with x, y > 0 (NaN for fewer
 /// than two distinct x).
 double loglog_slope(const std::vector<double>& x, const std::vector<double>& y);
