@@ -29,6 +29,9 @@ class EquilibriumObjective : public Objective {
   EquilibriumObjective(const PotentialData& data, const std::vector<Vec3>& x0, double length,
                        double fallback_force, double punch_force = 0.0,
                        double neighbor_skin = 0.0);
+  // data_ points into this object (its container and Verlet list): not copyable.
+  EquilibriumObjective(const EquilibriumObjective&) = delete;
+  EquilibriumObjective& operator=(const EquilibriumObjective&) = delete;
 
   /// 3n, plus 1 (the punch, last) under force control.
   Eigen::Index size() const override { return 3 * static_cast<Eigen::Index>(n_) + (punch_force_ > 0.0); }
