@@ -38,7 +38,9 @@ bool ContactPlanes::planes(int i, std::vector<ClipPlane>& out) const {
   out.clear();
   const Vec3& xi = x_[i];
   bool coincident = false;
-  // The candidates j beyond the cutoff have h_ij >= R_i: the test on h alone decides.
+  // The grid's test, |x_j − x_i|² < cutoff_i², applied to the list's candidates too: the same
+  // set of particles, so the same planes (and it is cheaper than a radical plane).
+  const double r2 = cutoff_[i] * cutoff_[i];
   const auto add = [&](int j) {
     if (x_[j] == xi) {
       coincident = true;
@@ -48,7 +50,8 @@ bool ContactPlanes::planes(int i, std::vector<ClipPlane>& out) const {
     if (p.h < R_[i]) out.push_back(p);
   };
   if (list_) {
-    for (const int* j = list_->begin(i); j != list_->end(i); ++j) add(*j);
+    for (const int* j = list_->begin(i); j != list_->end(i); ++j)
+      if ((x_[*j] - xi).squaredNorm() < r2) add(*j);
   } else {
     grid_->for_each_within(xi, cutoff_[i], [&](int j) {
       if (j != i) add(j);
