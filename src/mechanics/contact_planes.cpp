@@ -34,33 +34,43 @@ ContactPlanes::ContactPlanes(const Container& container, const std::vector<doubl
   if (!list_) grid_.emplace(x, grid_cell(cutoff_));
 }
 
-bool ContactPlanes::planes(int i, std::vector<ClipPlane>& out) const {
+namespace {
+
+// Adds the radical plane of j to `out` when it lies closer than h_max; false when x_j = x_i.
+bool add_plane(int i, int j, const std::vector<Vec3>& x, const std::vector<double>& R0,
+               double h_max, std::vector<ClipPlane>& out) {
+  if (x[j] == x[i]) return false;
+  const ClipPlane p = radical_plane(x[i], R0[i], x[j], R0[j], j);
+  if (p.h < h_max) out.push_back(p);
+  return true;
+}
+
+}  // namespace
+
+bool planes_within(int i, const std::vector<Vec3>& x, const std::vector<double>& R0,
+                   const NeighborGrid& grid, double cutoff, double h_max,
+                   const Container& container, std::vector<ClipPlane>& out) {
   out.clear();
-  const Vec3& xi = x_[i];
-  bool coincident = false;
-  // The grid's test, |x_j − x_i|² < cutoff_i², applied to the list's candidates too: the same
-  // set of particles, so the same planes (and it is cheaper than a radical plane).
+  bool separate = true;
+  grid.for_each_within(x[i], cutoff, [&](int j) {
+    if (j != i) separate = add_plane(i, j, x, R0, h_max, out) && separate;
+  });
+  std::sort(out.begin(), out.end(), [](const ClipPlane& a, const ClipPlane& b) { return a.id < b.id; });
+  container.wall_planes(x[i], h_max, out);
+  return separate;
+}
+
+bool ContactPlanes::planes(int i, std::vector<ClipPlane>& out) const {
+  if (!list_) return planes_within(i, x_, R0_, *grid_, cutoff_[i], R_[i], container_, out);
+  // The grid's test, |x_j − x_i|² < cutoff_i², applied to the list's candidates: the same set
+  // of particles as the grid, so the same planes (and cheaper than a radical plane).
+  out.clear();
   const double r2 = cutoff_[i] * cutoff_[i];
-  const auto add = [&](int j) {
-    if (x_[j] == xi) {
-      coincident = true;
-      return;
-    }
-    const ClipPlane p = radical_plane(xi, R0_[i], x_[j], R0_[j], j);
-    if (p.h < R_[i]) out.push_back(p);
-  };
-  if (list_) {
-    for (const int* j = list_->begin(i); j != list_->end(i); ++j)
-      if ((x_[*j] - xi).squaredNorm() < r2) add(*j);
-  } else {
-    grid_->for_each_within(xi, cutoff_[i], [&](int j) {
-      if (j != i) add(j);
-    });
-    std::sort(out.begin(), out.end(),
-              [](const ClipPlane& a, const ClipPlane& b) { return a.id < b.id; });
-  }
-  container_.wall_planes(xi, R_[i], out);
-  return !coincident;
+  bool separate = true;
+  for (const int* j = list_->begin(i); j != list_->end(i); ++j)
+    if ((x_[*j] - x_[i]).squaredNorm() < r2) separate = add_plane(i, *j, x_, R0_, R_[i], out) && separate;
+  container_.wall_planes(x_[i], R_[i], out);
+  return separate;
 }
 
 }  // namespace ets

@@ -113,18 +113,9 @@ bool skip_cell(int i, const Bed& bed, const Container& container, const Material
 
   const double rho = lin.circumradius;
   std::vector<ClipPlane> planes;
-  bool coincident = false;
-  grid.for_each_within(bed.x[i], interaction_cutoff(rho, bed.R0[i], R0_max), [&](int j) {
-    if (j == i) return;
-    if (bed.x[j] == bed.x[i]) {
-      coincident = true;
-      return;
-    }
-    const ClipPlane p = radical_plane(bed.x[i], bed.R0[i], bed.x[j], bed.R0[j], j);
-    if (p.h < rho) planes.push_back(p);
-  });
-  if (coincident) return false;
-  container.wall_planes(bed.x[i], rho, planes);
+  if (!planes_within(i, bed.x, bed.R0, grid, interaction_cutoff(rho, bed.R0[i], R0_max), rho,
+                     container, planes))
+    return false;
   if (!(lin.volume - lin.bound - unseen_plane_bound(ref, lin, planes) > Vc)) return false;
 
   const double P = mean_pressure(material, lin.volume, Vs);

@@ -35,6 +35,15 @@ class ContactPlanes {
   std::optional<NeighborGrid> grid_;
 };
 
+/// The planes with h < h_max of particle i among the particles `grid` (over x) finds closer
+/// than `cutoff` to x_i, in ascending index, then the walls closer than h_max (out is
+/// overwritten). Returns false when another centre coincides with x_i. ContactPlanes without a
+/// list is this with cutoff_i and R_i; the state update's skip test uses it with an estimated
+/// circumradius.
+bool planes_within(int i, const std::vector<Vec3>& x, const std::vector<double>& R0,
+                   const NeighborGrid& grid, double cutoff, double h_max,
+                   const Container& container, std::vector<ClipPlane>& out);
+
 /// interaction_cutoff of every particle, with R0_max over the bed.
 std::vector<double> interaction_cutoffs(const std::vector<double>& R0, const std::vector<double>& R);
 
