@@ -17,6 +17,22 @@ int thread_count() {
 #endif
 }
 
+int thread_index() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
+int team_size() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
+}
+
 void set_thread_count(int threads) {
   assert(threads >= 1);
 #ifdef _OPENMP

@@ -78,11 +78,16 @@ void check_mechanics(const PotentialData& data, const std::vector<Vec3>& x, int 
   REQUIRE(thread_count() == 2);
   const PotentialResult p2 = evaluate_potential(data, x);
   const StiffnessResult k2 = stiffness_matrix(data, x);
+  // Three threads split the cells into uneven blocks for the potential's counting sort of
+  // the incoming faces (oversubscribed on two cores, which changes nothing but the time).
+  set_thread_count(3);
+  const PotentialResult p3 = evaluate_potential(data, x);
   REQUIRE(p1.valid);
   REQUIRE(k1.valid);
   CHECK(p1.impinged >= min_impinged);
   CHECK(k1.differenced >= min_impinged);
   same(p1, p2);
+  same(p1, p3);
   same(k1, k2);
 }
 

@@ -21,6 +21,12 @@ inline int jobs_or_cores(int requested) { return requested > 0 ? requested : thr
 /// a no-op without OpenMP.
 void set_thread_count(int threads);
 
+/// Inside a parallel region: this thread's index in [0, team_size()), and the team's size
+/// (0 and 1 outside one, or without OpenMP). For loops that split work into one contiguous
+/// block per thread, in thread order, so that a per-thread result can be merged in index order.
+int thread_index();
+int team_size();
+
 /// Beds smaller than this run each kernel on one thread (an OpenMP `if` clause): their
 /// evaluation takes tens of µs, about what waking a sleeping thread costs, and on a machine
 /// whose cores are shared a region's closing barrier can wait a whole time slice.

@@ -27,21 +27,29 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
   const ContactPlanes contacts(*data.container, *data.R0, *data.R, x, data.neighbors);
 
   // One parallel region (each region ends in a barrier, which costs a time slice when another
-  // process holds a core): first the geometry of each particle into its own slot, then each
-  // particle's force, gathered from its own faces and its neighbours' in the order a serial
-  // loop over cells adds them, and the magnitude each of its faces adds to F̄ (0: none). The
-  // sums below run serially in index order. So the result has the same bits for every thread
-  // count. A particle beyond the first invalid one is not
-  // needed (the serial sums stop there) and is skipped once that one is known.
+  // process holds a core). In it: the geometry of each particle into its own slot; the faces
+  // of other cells that act on each particle, gathered by a counting sort; then each
+  // particle's force, summed from its own faces and its neighbours' in the order a serial loop
+  // over cells adds them, and its shares of the sums (F̄, wall forces). Only the sums over
+  // particles run serially, in index order, so the result has the same bits for every thread
+  // count. A particle beyond the first invalid one is not needed (the sums stop there) and is
+  // skipped once that one is known.
   std::vector<ParticleForces> per(n);
   std::vector<char> ok(n, 1), impinged(n, 0);
-  std::vector<std::vector<double>> magnitude(n);
+  std::vector<short> owner(n, 0);  // the thread that computed particle i
   struct Incoming {
     int cell;         // the cell j whose face acts on the particle
     const Vec3* on;   // that face's term on j (the particle gets −on)
   };
+  struct Shares {     // particle i's part of the serial sums
+    std::array<double, kWallCount> wall_force{};
+    double wall_magnitude = 0.0, pair_magnitude = 0.0;
+    int wall_contacts = 0, pair_contacts = 0;
+  };
+  std::vector<Shares> shares(n);
   std::vector<int> incoming_start(n + 1, 0);
   std::vector<Incoming> incoming;
+  std::vector<std::vector<int>> slot;  // per thread: its faces towards each particle, then where they go
   std::atomic<int> first_invalid{n};
 #pragma omp parallel if (n >= kMinParallelParticles)
   {
@@ -60,25 +68,49 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
         continue;
       }
       impinged[i] = ball.impinged;
+      owner[i] = static_cast<short>(thread_index());
       per[i] = particle_forces(ball, x[i], x, P[i], volume_feedback(data, i));
     }
     // (the barrier of the loop above makes every slot and first_invalid visible here)
     if (first_invalid.load(std::memory_order_relaxed) == n) {
+      // The incoming faces, grouped by the particle they act on and in ascending order of the
+      // cell that has them: each thread counts and then places the faces of one contiguous
+      // block of cells, the blocks in thread order.
+      const int threads = team_size(), t = thread_index();
+      const int j0 = static_cast<int>(static_cast<long long>(n) * t / threads);
+      const int j1 = static_cast<int>(static_cast<long long>(n) * (t + 1) / threads);
+#pragma omp single
+      slot.resize(threads);
+      std::vector<int>& mine = slot[t];
+      mine.assign(n, 0);
+      for (int j = j0; j < j1; ++j)
+        for (const FaceTerm& f : per[j].faces)
+          if (!is_wall_id(f.id)) ++mine[f.id];
+#pragma omp barrier
+#pragma omp for schedule(static)
+      for (int k = 0; k < n; ++k) {
+        int total = 0;
+        for (int u = 0; u < threads; ++u) total += slot[u][k];
+        incoming_start[k + 1] = total;
+      }
 #pragma omp single
       {
-        // The faces of other cells that act on each particle, grouped by that particle and in
-        // ascending order of the cell that has them: the order in which a serial loop over
-        // cells subtracts them from its force.
-        for (int j = 0; j < n; ++j)
-          for (const FaceTerm& t : per[j].faces)
-            if (!is_wall_id(t.id)) ++incoming_start[t.id + 1];
         for (int k = 0; k < n; ++k) incoming_start[k + 1] += incoming_start[k];
         incoming.resize(incoming_start[n]);
-        std::vector<int> next(incoming_start.begin(), incoming_start.end() - 1);
-        for (int j = 0; j < n; ++j)
-          for (const FaceTerm& t : per[j].faces)
-            if (!is_wall_id(t.id)) incoming[next[t.id]++] = {j, &t.on_i};
       }
+#pragma omp for schedule(static)
+      for (int k = 0; k < n; ++k) {
+        int next = incoming_start[k];
+        for (int u = 0; u < threads; ++u) {
+          const int count = slot[u][k];
+          slot[u][k] = next;
+          next += count;
+        }
+      }
+      for (int j = j0; j < j1; ++j)
+        for (const FaceTerm& f : per[j].faces)
+          if (!is_wall_id(f.id)) incoming[mine[f.id]++] = {j, &f.on_i};
+#pragma omp barrier
 #pragma omp for schedule(dynamic, 32)
       for (int i = 0; i < n; ++i) {
         // f_i as a serial loop over cells adds it: minus the terms of the cells j < i that
@@ -86,28 +118,39 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
         Vec3 force = Vec3::Zero();
         int s = incoming_start[i];
         for (; s < incoming_start[i + 1] && incoming[s].cell < i; ++s) force -= *incoming[s].on;
-        for (const FaceTerm& t : per[i].faces) force += t.on_i;
+        for (const FaceTerm& f : per[i].faces) force += f.on_i;
         for (; s < incoming_start[i + 1]; ++s) force -= *incoming[s].on;
         out.force[i] = force;
 
         // A wall face adds its own term to F̄; a pair its force on the lower index from faces
         // jk and kj together, at the face of the lower index (or at the only face, where one
         // cell has it).
-        const std::vector<FaceTerm>& faces = per[i].faces;
-        magnitude[i].assign(faces.size(), 0.0);
-        for (std::size_t f = 0; f < faces.size(); ++f) {
-          const FaceTerm& t = faces[f];
-          if (is_wall_id(t.id)) {
-            magnitude[i][f] = t.on_i.norm();
+        Shares& sh = shares[i];
+        for (const FaceTerm& f : per[i].faces) {
+          if (is_wall_id(f.id)) {
+            sh.wall_force[static_cast<int>(wall_of(f.id))] += f.pressure_area;
+            const double m = f.on_i.norm();
+            if (m > 0.0) {
+              sh.wall_magnitude += m;
+              ++sh.wall_contacts;
+            }
             continue;
           }
-          const std::vector<FaceTerm>& other = per[t.id].faces;
+          const std::vector<FaceTerm>& other = per[f.id].faces;
           const auto back = std::find_if(other.begin(), other.end(),
                                          [&](const FaceTerm& u) { return u.id == i; });
-          if (back != other.end() && t.id < i) continue;  // counted from the lower index
-          magnitude[i][f] = (back != other.end() ? Vec3(t.on_i - back->on_i) : t.on_i).norm();
+          if (back != other.end() && f.id < i) continue;  // counted from the lower index
+          const double m = (back != other.end() ? Vec3(f.on_i - back->on_i) : f.on_i).norm();
+          if (m > 0.0) {
+            sh.pair_magnitude += m;
+            ++sh.pair_contacts;
+          }
         }
       }
+      // The face lists, each freed by the thread that allocated it (a free into another
+      // thread's malloc arena takes that arena's lock); the incoming terms point into them.
+      for (int i = 0; i < n; ++i)
+        if (owner[i] == t) std::vector<FaceTerm>().swap(per[i].faces);
     }
   }
   if (first_invalid.load() < n) {  // the serial sums stop at the first invalid particle
@@ -117,28 +160,19 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
     return out;
   }
 
-  // The remaining sums, serially in index order (F̄: walls first, then pairs).
+  // The sums over particles, serially in index order (F̄: walls first, then pairs).
   double sum_force = 0.0;
   for (int i = 0; i < n; ++i) {
     out.impinged += impinged[i];
-    const ParticleForces& pf = per[i];
-    out.energy += pf.energy;
-    for (std::size_t f = 0; f < pf.faces.size(); ++f) {
-      const FaceTerm& t = pf.faces[f];
-      if (!is_wall_id(t.id)) continue;
-      out.wall_force[static_cast<int>(wall_of(t.id))] += t.pressure_area;
-      if (magnitude[i][f] > 0.0) {
-        sum_force += magnitude[i][f];
-        ++out.contacts;
-      }
-    }
+    out.energy += per[i].energy;
+    for (int w = 0; w < kWallCount; ++w) out.wall_force[w] += shares[i].wall_force[w];
+    sum_force += shares[i].wall_magnitude;
+    out.contacts += shares[i].wall_contacts;
   }
-  for (int i = 0; i < n; ++i)
-    for (std::size_t f = 0; f < per[i].faces.size(); ++f)
-      if (!is_wall_id(per[i].faces[f].id) && magnitude[i][f] > 0.0) {
-        sum_force += magnitude[i][f];
-        ++out.contacts;
-      }
+  for (int i = 0; i < n; ++i) {
+    sum_force += shares[i].pair_magnitude;
+    out.contacts += shares[i].pair_contacts;
+  }
 
   if (data.body_force) {
     for (int i = 0; i < n; ++i) {
