@@ -24,7 +24,7 @@ ExplicitBenchReport run_explicit_bench(const ExplicitBenchOptions& o, std::ostre
   const std::string dir = !o.out_dir.empty() ? o.out_dir
                           : (std::filesystem::temp_directory_path() /
                              ("ets_explicit_" + std::to_string(::getpid()))).string();
-  const SharedBed bed = write_shared_bed(base, dir);
+  const SharedBed bed = write_shared_bed(base, dir, &out);
   const CaseSpec spec = parse_case(bed.case_text, bed.case_path);
   out << "explicit: " << o.case_path << ", " << bed.particles << " granules, target D = "
       << dyn.target_solid_fraction << "\n" << std::flush;

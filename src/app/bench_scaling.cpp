@@ -104,7 +104,7 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
     sets.push_back("particles.count=" + std::to_string(N));
     sets.push_back("container.radius=" + num(radius));
     const CaseSpec spec = read_case(o.case_path, sets);
-    const InitialBed initial = make_initial_bed(spec);
+    const InitialBed initial = make_initial_bed(spec, &out);
     const double fill_seconds = initial.fill ? initial.fill->seconds : 0.0;
     ParticleState state;
     std::vector<double> Vpl(initial.bed.size());

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <ostream>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "ets/app/schedule_prefix.h"
 #include "ets/app/run_case.h"
@@ -88,9 +90,16 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
   common.push_back("solver.max_seconds=" + format_g(o.max_seconds, kTableDigits));
 
   SkipsReport report;
-  report.rows.push_back({"none", ""});
-  for (const Skip& s : kSkips) report.rows.push_back({s.key, s.toggle, s.on_by_default});
-  report.rows.push_back({"roundoff", ""});
+  auto row = [](std::string skip, std::string setting, bool off) {
+    SkipsRow r;
+    r.skip = std::move(skip);
+    r.setting = std::move(setting);
+    r.off = off;
+    return r;
+  };
+  report.rows.push_back(row("none", "", false));
+  for (const Skip& s : kSkips) report.rows.push_back(row(s.key, s.toggle, s.on_by_default));
+  report.rows.push_back(row("roundoff", "", false));
   InitialBed shifted = initial;  // x_i + kRoundoffShift·R0_i·(±1, ±1, ±1), a fixed pattern
   for (int i = 0; i < shifted.bed.size(); ++i)
     for (int a = 0; a < 3; ++a)

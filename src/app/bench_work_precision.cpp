@@ -112,7 +112,7 @@ WorkPrecisionReport run_work_precision(const WorkPrecisionOptions& o, std::ostre
   // One bed for every run: fill (or read) it once and hand it to each run as a particle file.
   const fs::path root(o.out_dir), runs = root / "runs";
   fs::create_directories(runs);
-  const SharedBed bed = write_shared_bed(base, o.out_dir);
+  const SharedBed bed = write_shared_bed(base, o.out_dir, &out);
   const std::string& bed_text = bed.case_text;
   const fs::path bed_case(bed.case_path);
   out << "work-precision: " << o.case_path << ", " << bed.particles << " granules";

@@ -147,7 +147,7 @@ FitReport run_fit(const FitOptions& o, std::ostream& out) {
     lo[j] = std::log(lo[j]);
     hi[j] = std::log(hi[j]);
   }
-  const SharedBed bed = write_shared_bed(base, o.out_dir);
+  const SharedBed bed = write_shared_bed(base, o.out_dir, &out);
   out << "fit: " << o.case_path << ", " << bed.particles << " granules, " << m << " measured points, "
       << n << " parameters\n" << std::flush;
 

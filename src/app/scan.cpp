@@ -114,7 +114,7 @@ ScanReport run_scan(const ScanOptions& o, std::ostream& out) {
   const fs::path root(o.out_dir);
   fs::create_directories(root / "curves");
   fs::create_directories(root / "logs");
-  const SharedBed bed = write_shared_bed(base, o.out_dir);
+  const SharedBed bed = write_shared_bed(base, o.out_dir, &out);
   const int jobs = std::max(1, std::min<int>(static_cast<int>(mine.size()),
                                             jobs_or_cores(o.jobs)));
   out << "scan: " << o.case_path << ", " << points.size() << " points in " << chains

@@ -53,7 +53,7 @@ PathSensitivity run_sensitivity(const SensitivityOptions& o, std::ostream& out) 
   o.validate();
   const CaseSpec base = read_case(o.case_path, o.sets);
   for (const std::string& name : o.params) perturbation(base, name, o.epsilon);  // valid before any run
-  const SharedBed bed = write_shared_bed(base, o.out_dir);
+  const SharedBed bed = write_shared_bed(base, o.out_dir, &out);
   const int jobs = jobs_or_cores(o.jobs);
   out << "sensitivity: " << o.case_path << ", " << bed.particles << " granules, epsilon "
       << o.epsilon << "; base path, then " << o.params.size() << " perturbed paths from it\n" << std::flush;

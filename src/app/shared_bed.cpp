@@ -11,11 +11,11 @@
 
 namespace ets {
 
-SharedBed write_shared_bed(const CaseSpec& spec, const std::string& dir) {
+SharedBed write_shared_bed(const CaseSpec& spec, const std::string& dir, std::ostream* progress) {
   namespace fs = std::filesystem;
   const fs::path root(dir);
   fs::create_directories(root);
-  const InitialBed initial = make_initial_bed(spec);
+  const InitialBed initial = make_initial_bed(spec, progress);
   // The state columns of bed.csv (R, V_cell, P̄ of the unloaded bed) are for the reader; a run
   // recomputes them from x and R0.
   ParticleState state;

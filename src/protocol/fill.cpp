@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "ets/error.h"
 #include "ets/geometry/neighbor_grid.h"
 #include "ets/mechanics/equilibrium_objective.h"
 #include "ets/protocol/state_update.h"
+#include "ets/solve/progress_objective.h"
 
 namespace ets {
 namespace {
@@ -136,7 +138,12 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
   const PotentialData data{&open, &bed.R0, &R, &P, &weight};
   EquilibriumObjective objective(data, bed.x, mean_R0, mean_weight, 0.0, o.neighbor_skin * mean_R0);
   Eigen::VectorXd u = objective.to_scaled(bed.x);
-  summary.settle = minimizer.minimize(objective, u);
+  if (o.progress) {
+    ProgressObjective shown(objective, *o.progress, "ets: settling " + std::to_string(bed.size()) + " granules");
+    summary.settle = minimizer.minimize(shown, u);
+  } else {
+    summary.settle = minimizer.minimize(objective, u);
+  }
   bed.x = objective.to_positions(u);
 
   double top = 0.0;

@@ -29,7 +29,7 @@ Container initial_container(const ContainerSpec& spec, double z_top) {
   return Container::box(Vec3(-0.5 * L.x(), -0.5 * L.y(), 0.0), Vec3(0.5 * L.x(), 0.5 * L.y(), L.z()));
 }
 
-InitialBed make_initial_bed(const CaseSpec& spec) {
+InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress) {
   InitialBed out;
   if (spec.particles.file.empty()) {
     FillOptions o;
@@ -39,6 +39,7 @@ InitialBed make_initial_bed(const CaseSpec& spec) {
     o.diameter_max = spec.particles.diameter_max;
     o.seed = spec.particles.seed;
     o.height = spec.particles.fill_height;
+    o.progress = progress;
     // Settling starts without contacts, where Newton's quadratic model is empty (Π is linear
     // in a falling particle's height): Newton and auto settle with L-BFGS.
     const Method method = spec.solver.method == Method::Fire ? Method::Fire : Method::Lbfgs;

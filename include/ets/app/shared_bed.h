@@ -3,6 +3,7 @@
 // read) once and written as a particle file with a case that reads it, so that every run starts
 // from the same packing and differences come from the settings alone.
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include "ets/io/case_spec.h"
@@ -17,7 +18,8 @@ struct SharedBed {
 };
 
 /// Fills or reads the bed of `spec`, writes DIR/bed.csv and DIR/bed.toml (atomically; DIR is
-/// created). Throws std::runtime_error when the bed has no valid state (§2–4 cannot be met).
-SharedBed write_shared_bed(const CaseSpec& spec, const std::string& dir);
+/// created). Throws std::runtime_error when the bed has no valid state (§2–4 cannot be met). A
+/// fill writes a settling progress line every 10 s to `progress` (when not null).
+SharedBed write_shared_bed(const CaseSpec& spec, const std::string& dir, std::ostream* progress = nullptr);
 
 }  // namespace ets

@@ -4,6 +4,7 @@
 // The settling weights are numerical (see fill.cpp): equal densities, magnitude chosen for
 // conditioning, so the poured packing does not depend on a density or g.
 #include <cstdint>
+#include <ostream>
 
 #include "ets/geometry/container.h"
 #include "ets/mechanics/bed.h"
@@ -19,6 +20,7 @@ struct FillOptions {
   std::uint64_t seed = 1;        ///< RNG seed (the fill is reproducible across platforms)
   double height = 0.0;           ///< height of the addition region, m; 0: a 0.3 fill
   double neighbor_skin = 0.0;    ///< the settling's Verlet-list skin / mean R0 (0: none)
+  std::ostream* progress = nullptr;  ///< a settling progress line every 10 s goes here (null: none)
 };
 
 struct FillSummary {

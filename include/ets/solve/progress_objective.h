@@ -1,0 +1,37 @@
+#pragma once
+// A progress line for long minimisations that have no increments to report (the settle of a
+// fill: minutes at 10^4 granules). Forwards every call unchanged to the Objective it wraps.
+#include <chrono>
+#include <ostream>
+#include <string>
+
+#include "ets/solve/minimizer.h"
+
+namespace ets {
+
+class ProgressObjective : public Objective {
+ public:
+  /// Writes "<label>: N evaluations, residual ratio r, t s" (r of that evaluation) to `out`
+  /// after an evaluation once `interval` seconds (>= 0) have passed since the start or the last
+  /// line. `inner` and `out` must outlive this object.
+  ProgressObjective(Objective& inner, std::ostream& out, std::string label, double interval = 10.0);
+
+  Eigen::Index size() const override { return inner_.size(); }
+  Evaluation evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) override;
+  bool hessian(const Eigen::VectorXd& x, Eigen::SparseMatrix<double>& H) override {
+    return inner_.hessian(x, H);
+  }
+
+  int lines() const { return lines_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  Objective& inner_;
+  std::ostream& out_;
+  std::string label_;
+  double interval_;
+  Clock::time_point start_, last_;
+  int evaluations_ = 0, lines_ = 0;
+};
+
+}  // namespace ets

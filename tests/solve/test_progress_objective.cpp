@@ -1,0 +1,50 @@
+// The settle's progress line: ProgressObjective forwards every evaluation unchanged and writes
+// a line only when its interval has passed.
+#include <catch2/catch.hpp>
+
+#include <sstream>
+#include <string>
+
+#include "ets/solve/lbfgs.h"
+#include "ets/solve/progress_objective.h"
+#include "../support/test_objectives.h"
+
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
+
+TEST_CASE("progress objective: same values, a line per interval", "[solve][progress]") {
+  ets::test::Quadratic plain(6, 100.0), inner(6, 100.0);
+  const Eigen::VectorXd x0 = Eigen::VectorXd::Zero(6);
+
+  SECTION("interval 0: a line after every evaluation, values forwarded bit for bit") {
+    std::ostringstream out;
+    ets::ProgressObjective shown(inner, out, "ets: settling 6 granules", 0.0);
+    CHECK(shown.size() == 6);
+    Eigen::VectorXd g_plain, g_shown;
+    const ets::Evaluation a = plain.evaluate(x0, g_plain);
+    const ets::Evaluation b = shown.evaluate(x0, g_shown);
+    CHECK(a.energy == b.energy);
+    CHECK(a.residual_ratio == b.residual_ratio);
+    CHECK(g_plain == g_shown);
+    shown.evaluate(x0 + g_plain, g_shown);
+    CHECK(shown.lines() == 2);
+    CHECK(inner.evaluations() == 2);
+    CHECK_THAT(out.str(), StartsWith("ets: settling 6 granules: 1 evaluations, residual ratio "));
+    CHECK_THAT(out.str(), Contains("2 evaluations"));
+  }
+
+  SECTION("a long interval: no line, and a minimiser converges through the wrapper as without it") {
+    std::ostringstream out;
+    ets::ProgressObjective shown(inner, out, "label", 1e9);
+    ets::LbfgsOptions o;
+    o.tolerance = 1e-8;
+    Eigen::VectorXd xa = x0, xb = x0;
+    const ets::MinimizerSummary sa = ets::LbfgsMinimizer(o).minimize(plain, xa);
+    const ets::MinimizerSummary sb = ets::LbfgsMinimizer(o).minimize(shown, xb);
+    CHECK(sb.converged());
+    CHECK(sa.evaluations == sb.evaluations);
+    CHECK(xa == xb);
+    CHECK(shown.lines() == 0);
+    CHECK(out.str().empty());
+  }
+}
