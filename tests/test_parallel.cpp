@@ -1,6 +1,6 @@
 // The OpenMP kernels give the same bits with 1 and 2 threads (issue 4: "with several threads,
 // forces and Hessians match the single-threaded results bit for bit"): cell volumes and the
-// state update, the potential (energy, forces, wall forces, F̄) and the Hessian, on a poured
+// state update, the Verlet list, the potential (energy, forces, wall forces, F̄) and the Hessian, on a poured
 // die bed squeezed until its contacts impinge, and on a compressed lattice in a box. The
 // comparison is exact (==), not to a tolerance: every kernel writes per-particle slots that are
 // summed serially in index order, so a kernel that summed across threads in another order
@@ -12,6 +12,8 @@
 
 #include "ets/geometry/laguerre.h"
 #include "ets/io/case_file.h"
+#include "ets/mechanics/contact_planes.h"
+#include "ets/mechanics/neighbor_list.h"
 #include "ets/mechanics/stiffness.h"
 #include "ets/parallel.h"
 #include "ets/protocol/initial_bed.h"
@@ -157,6 +159,26 @@ TEST_CASE("parallel kernels: a squeezed die bed gives the same bits with 1 and 2
     const PotentialData data{&container, &bed.R0, &s1.R, &s1.P, nullptr, &s1.Vt, &s1.feedback,
                              force_floor(spec.solver.tolerance) * spec.material.hardness * mean_R0 * mean_R0};
     check_mechanics(data, bed.x, kGranules / 10);
+  }
+
+  SECTION("the Verlet list: the same lists with 1, 2 and 3 threads") {
+    const std::vector<double> cutoff = interaction_cutoffs(bed.R0, s1.R);
+    const double skin = 0.3 * bed.R0[0];
+    std::vector<std::vector<int>> lists;
+    for (int threads : {1, 2, 3}) {
+      set_thread_count(threads);
+      NeighborList list(skin);
+      REQUIRE(list.update(bed.x, cutoff));
+      std::vector<int> flat;
+      for (int i = 0; i < bed.size(); ++i) {
+        flat.push_back(-1);  // separates the particles' lists
+        flat.insert(flat.end(), list.begin(i), list.end(i));
+      }
+      lists.push_back(flat);
+    }
+    CHECK(lists[0].size() > static_cast<std::size_t>(10 * kGranules));  // ~10+ neighbours each
+    CHECK(lists[0] == lists[1]);
+    CHECK(lists[0] == lists[2]);
   }
 
   SECTION("an invalid configuration is invalid for every thread count") {

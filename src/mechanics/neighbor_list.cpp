@@ -4,6 +4,7 @@
 #include <cassert>
 
 #include "ets/geometry/neighbor_grid.h"
+#include "ets/parallel.h"
 
 namespace ets {
 
@@ -40,14 +41,33 @@ void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& 
   const NeighborGrid grid(x, widest + skin_);
   const int n = static_cast<int>(x.size());
   start_.assign(n + 1, 0);
-  list_.clear();
-  for (int i = 0; i < n; ++i) {
-    const std::size_t first = list_.size();
-    grid.for_each_within(x[i], cutoff[i] + skin_, [&](int j) {
-      if (j != i) list_.push_back(j);
-    });
-    std::sort(list_.begin() + static_cast<std::ptrdiff_t>(first), list_.end());
-    start_[i + 1] = static_cast<int>(list_.size());
+  // Each thread lists one contiguous block of particles into its own buffer (a particle's list
+  // does not depend on the thread), then copies it to its place: the same list for any thread
+  // count.
+  std::vector<std::vector<int>> block;
+#pragma omp parallel if (n >= kMinParallelParticles)
+  {
+    const int threads = team_size(), t = thread_index();
+    const int i0 = static_cast<int>(static_cast<long long>(n) * t / threads);
+    const int i1 = static_cast<int>(static_cast<long long>(n) * (t + 1) / threads);
+#pragma omp single
+    block.resize(threads);
+    std::vector<int>& mine = block[t];
+    for (int i = i0; i < i1; ++i) {
+      const std::size_t first = mine.size();
+      grid.for_each_within(x[i], cutoff[i] + skin_, [&](int j) {
+        if (j != i) mine.push_back(j);
+      });
+      std::sort(mine.begin() + static_cast<std::ptrdiff_t>(first), mine.end());
+      start_[i + 1] = static_cast<int>(mine.size() - first);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int i = 0; i < n; ++i) start_[i + 1] += start_[i];
+      list_.resize(start_[n]);
+    }
+    std::copy(mine.begin(), mine.end(), list_.begin() + start_[i0]);
   }
   x_built_ = x;
   cutoff_built_ = cutoff;
