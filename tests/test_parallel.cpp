@@ -1,7 +1,8 @@
 // The OpenMP kernels give the same bits with 1 and 2 threads (issue 4: "with several threads,
 // forces and Hessians match the single-threaded results bit for bit"): cell volumes and the
-// state update, the Verlet list, the potential (energy, forces, wall forces, F̄) and the Hessian, on a poured
-// die bed squeezed until its contacts impinge, and on a compressed lattice in a box. The
+// state update, the Verlet list, the potential (energy, forces, wall forces, F̄) and the
+// Hessian, on a poured die bed squeezed until its contacts impinge, and on a compressed lattice
+// in a box. The
 // comparison is exact (==), not to a tolerance: every kernel writes per-particle slots that are
 // summed serially in index order, so a kernel that summed across threads in another order
 // (an OpenMP reduction on doubles) or raced on a shared slot would fail here.
