@@ -2,10 +2,9 @@
 // forces and Hessians match the single-threaded results bit for bit"): cell volumes and the
 // state update, the Verlet list, the potential (energy, forces, wall forces, F̄) and the
 // Hessian, on a poured die bed squeezed until its contacts impinge, and on a compressed lattice
-// in a box. The
-// comparison is exact (==), not to a tolerance: every kernel writes per-particle slots that are
-// summed serially in index order, so a kernel that summed across threads in another order
-// (an OpenMP reduction on doubles) or raced on a shared slot would fail here.
+// in a box. The comparison is exact (==), not to a tolerance: every kernel writes per-particle
+// slots that are summed serially in index order, so a kernel that summed across threads in
+// another order (an OpenMP reduction on doubles) or raced on a shared slot would fail here.
 #include <catch2/catch.hpp>
 
 #include <cmath>
