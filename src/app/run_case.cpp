@@ -97,6 +97,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   options.neighbor_skin = spec.solver.neighbor_skin;
   options.cap_fast_path = spec.solver.cap_fast_path;
   options.linearised_volumes = spec.solver.linearised_volumes;
+  options.progress = &progress;
   options.extrapolate = spec.solver.method == Method::Newton || spec.solver.method == Method::Auto;
   options.validate();
   const auto minimizer = make_minimizer(spec.solver.method, kSolveMargin * spec.solver.tolerance,

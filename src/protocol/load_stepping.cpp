@@ -13,6 +13,7 @@
 #include "ets/mechanics/potential.h"
 #include "ets/protocol/state_update.h"
 #include "ets/protocol/warm_start.h"
+#include "ets/solve/progress_objective.h"
 
 namespace ets {
 namespace {
@@ -244,11 +245,11 @@ class IncrementSolver {
                          loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
                          force_floor(options_.tolerance) * fallback_force()};
       data.cap_fast_path = options_.cap_fast_path;
-      MinimizerSummary s = minimise(minimizer_, data, bed, container, punch_force, a.row);
+      MinimizerSummary s = minimise(minimizer_, data, bed, container, punch_force, pass, a.row);
       // L-BFGS compares energies, which run out of digits near a residual of 1e-7..1e-6 on
       // large dense beds; FIRE uses forces only and finishes such a pass from where it stopped.
       if (!s.converged() && polish_ && std::isfinite(s.residual_ratio)) {
-        s = minimise(*polish_, data, bed, container, punch_force, a.row);
+        s = minimise(*polish_, data, bed, container, punch_force, pass, a.row);
         ++summary_.polished_passes;
       }
       a.row.passes = pass;
@@ -329,14 +330,20 @@ class IncrementSolver {
   // pass may carry forces far from the scale of its start (NLopt's fixed gradient test then
   // ends the run early), and a fresh L-BFGS memory can get past a failed line search.
   MinimizerSummary minimise(const Minimizer& minimizer, const PotentialData& data, Bed& bed,
-                            Container& container, double punch_force, CurveRow& counts) {
+                            Container& container, double punch_force, int pass, CurveRow& counts) {
     MinimizerSummary s;
     for (int restart = 0; restart <= kMaxRestarts; ++restart) {
       EquilibriumObjective objective(data, bed.x, totals_.mean_R0, fallback_force(), punch_force,
                                      options_.neighbor_skin * totals_.mean_R0);
       Eigen::VectorXd u = objective.to_scaled(bed.x);
       const auto t0 = Clock::now();
-      s = minimizer.minimize(objective, u);
+      if (options_.progress) {
+        ProgressObjective shown(objective, *options_.progress, "ets:   pass " + std::to_string(pass),
+                                kPassProgressSeconds);
+        s = minimizer.minimize(shown, u);
+      } else {
+        s = minimizer.minimize(objective, u);
+      }
       const double wall = seconds_since(t0);
       summary_.seconds_geometry += objective.seconds();
       summary_.seconds_minimisation += std::max(0.0, wall - objective.seconds());

@@ -3,6 +3,7 @@
 // force (force control: the punch is a variable of the minimisation), minimise Π with the state
 // frozen, update the state, repeat until the stagger converges; cut the increment back and retry
 // when a solve fails.
+#include <ostream>
 #include <string>
 
 #include "ets/geometry/container.h"
@@ -45,9 +46,14 @@ struct LoadSteppingOptions {
   /// Skip the cells whose volume cannot change the state (state_update.h, VolumeCache):
   /// linearised volumes between exact ones, CGAL only when many cells need recomputing.
   bool linearised_volumes = false;
+  /// A minimisation that runs longer than kPassProgressSeconds writes a progress line here
+  /// (ProgressObjective) every kPassProgressSeconds (null: none).
+  std::ostream* progress = nullptr;
   /// Throws InputError (file "loading"/"solver", the key and its range) on a bad field.
   void validate() const;
 };
+
+inline constexpr double kPassProgressSeconds = 30.0;
 
 /// Receives every converged increment.
 class IncrementObserver {
