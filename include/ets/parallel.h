@@ -27,6 +27,16 @@ void set_thread_count(int threads);
 int thread_index();
 int team_size();
 
+/// Inside a parallel region: the calling thread's contiguous block [begin, end) of 0..n, the
+/// blocks in thread order (thread_index()), covering 0..n.
+struct Block {
+  int begin = 0, end = 0;
+};
+inline Block thread_block(int n) {
+  const long long threads = team_size(), t = thread_index();
+  return {static_cast<int>(n * t / threads), static_cast<int>(n * (t + 1) / threads)};
+}
+
 /// Beds smaller than this run each kernel on one thread (an OpenMP `if` clause): their
 /// evaluation takes tens of µs, about what waking a sleeping thread costs, and on a machine
 /// whose cores are shared a region's closing barrier can wait a whole time slice.

@@ -47,13 +47,11 @@ void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& 
   std::vector<std::vector<int>> block;
 #pragma omp parallel if (n >= kMinParallelParticles)
   {
-    const int threads = team_size(), t = thread_index();
-    const int i0 = static_cast<int>(static_cast<long long>(n) * t / threads);
-    const int i1 = static_cast<int>(static_cast<long long>(n) * (t + 1) / threads);
+    const Block own = thread_block(n);
 #pragma omp single
-    block.resize(threads);
-    std::vector<int>& mine = block[t];
-    for (int i = i0; i < i1; ++i) {
+    block.resize(team_size());
+    std::vector<int>& mine = block[thread_index()];
+    for (int i = own.begin; i < own.end; ++i) {
       const std::size_t first = mine.size();
       grid.for_each_within(x[i], cutoff[i] + skin_, [&](int j) {
         if (j != i) mine.push_back(j);
@@ -67,7 +65,7 @@ void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& 
       for (int i = 0; i < n; ++i) start_[i + 1] += start_[i];
       list_.resize(start_[n]);
     }
-    std::copy(mine.begin(), mine.end(), list_.begin() + start_[i0]);
+    std::copy(mine.begin(), mine.end(), list_.begin() + start_[own.begin]);
   }
   x_built_ = x;
   cutoff_built_ = cutoff;

@@ -77,13 +77,12 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       // cell that has them: each thread counts and then places the faces of one contiguous
       // block of cells, the blocks in thread order.
       const int threads = team_size(), t = thread_index();
-      const int j0 = static_cast<int>(static_cast<long long>(n) * t / threads);
-      const int j1 = static_cast<int>(static_cast<long long>(n) * (t + 1) / threads);
+      const Block own = thread_block(n);
 #pragma omp single
       slot.resize(threads);
       std::vector<int>& mine = slot[t];
       mine.assign(n, 0);
-      for (int j = j0; j < j1; ++j)
+      for (int j = own.begin; j < own.end; ++j)
         for (const FaceTerm& f : per[j].faces)
           if (!is_wall_id(f.id)) ++mine[f.id];
 #pragma omp barrier
@@ -107,7 +106,7 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
           next += count;
         }
       }
-      for (int j = j0; j < j1; ++j)
+      for (int j = own.begin; j < own.end; ++j)
         for (const FaceTerm& f : per[j].faces)
           if (!is_wall_id(f.id)) incoming[mine[f.id]++] = {j, &f.on_i};
 #pragma omp barrier

@@ -1,6 +1,7 @@
 #pragma once
-// A progress line for long minimisations that have no increments to report (the settle of a
-// fill: minutes at 10^4 granules). Forwards every call unchanged to the Objective it wraps.
+// A progress line for long minimisations, between the lines of their caller: the settle of a
+// fill (minutes at 10^4 granules) and a long stagger pass (the first contact of a large bed).
+// Forwards every call unchanged to the Objective it wraps.
 #include <chrono>
 #include <ostream>
 #include <string>
