@@ -534,16 +534,13 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       const ParticleState saved_state = state;
       const Container saved_container = container;
       // Another run's state at the same walls, when given, is the start (warm_start.h). Else a
-      // loaded bed deforms smoothly: extrapolate the last two converged increments. Otherwise,
-      // loose beds too, map affinely to the new walls: the map overlaps resting contacts by
-      // the increment's strain, which relaxes locally, where a bed left in place has the
-      // punch's whole travel on its top layer, pushed down through the bed contact by contact
-      // (numerics.md, *One increment*: 2.6× fewer evaluations to first contact at 2000
-      // granules, 1.7× at 4000).
+      // loaded bed deforms smoothly: extrapolate the last two converged increments, or map
+      // affinely to the new walls when there is no such pair yet. A loose one does not (only
+      // what the walls touch moves), and any guess would overlap every resting contact.
       const bool warm = warm_start && !warm_failed && !force && warm_start->start(next, bed.x);
       const bool extrapolated = !warm && loaded && options.extrapolate &&
                                 predictor.extrapolate(lambda_try - lambda, bed.x, next, force);
-      if (!warm && !extrapolated && !force) predict(bed.x, container, next);
+      if (loaded && !warm && !extrapolated && !force) predict(bed.x, container, next);
       a = solver.solve(bed, next, state, Vpl_committed, loaded, punch_force);
       totals_row.passes += a.row.passes;
       totals_row.iterations += a.row.iterations;

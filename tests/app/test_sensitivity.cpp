@@ -34,14 +34,11 @@ constexpr double kElasticityFloor = 1e-3;
 // A reference run that lands on another branch of equilibria at one increment (random beds
 // have several; a roundoff-level change of the path can pick another, numerics.md) makes the
 // central difference meaningless there. On one branch the one-sided differences (up − base)/h
-// and (base − down)/h agree to O(h) ≈ 1 % (within 2.5 % on every compared row of the bed
-// below); a row where they differ by more than a tenth of the larger is such a jump and is not
-// a reference. At most two rows per parameter may be skipped so, and they are reported: on the
-// bed below, κ(1 − 1e-2) lands 8e-4 of P away at its first loaded increment (one-sided
-// differences 1.87e-5 against 1.57e-5, with the loose bed mapped affinely) and on another
-// branch at its third (2.4e-5 against −8.4e-5).
-constexpr double kBranchJump = 0.1;
-constexpr int kMaxBranchJumps = 2;
+// and (base − down)/h agree to O(h) ≈ 1 %; a row where they differ by more than half of the
+// larger is such a jump and is not a reference. At most one row per parameter may be skipped
+// so, and it is reported.
+constexpr double kBranchJump = 0.5;
+constexpr int kMaxBranchJumps = 1;
 
 std::vector<ets::CurveRow> full_run(const ets::SharedBed& bed, const std::string& name, double value,
                                     double base_value) {

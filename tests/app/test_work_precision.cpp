@@ -75,12 +75,10 @@ TEST_CASE("bench work-precision on the lattice: rows, errors, front", "[app][wor
     CHECK(row.status == "converged");
     CHECK(row.compared == row.increments);  // every row lies above the 1 % floor
     // A converged stagger agrees with the reference to the solve tolerance (times the
-    // pressure's condition, a few units on this lattice). So does the lagged one here: the
-    // lattice's equilibrium is the affine map of its walls, which is where every increment
-    // starts, so the state update at the predicted positions is already the converged state
-    // (measured: 2.4e-13 for every row). Before the loose bed was mapped too, the first
-    // increment started unmapped and the lagged error was of the order of the step.
-    CHECK(row.error <= 100.0 * row.tolerance);
+    // pressure's condition, a few units on this lattice); the lagged stagger's error is of
+    // the order of the increment, far above it.
+    if (row.stagger == "converged") CHECK(row.error <= 100.0 * row.tolerance);
+    else CHECK(row.error >= 1e-3);
   }
   REQUIRE(!r.front.empty());
   for (std::size_t k = 1; k < r.front.size(); ++k) {
