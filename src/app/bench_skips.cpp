@@ -80,7 +80,8 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
   const double D0 = Vtrue / initial.container.volume();
   const double D_goal = solid_fraction_after(D0, base.loading.target_solid_fraction, o.increments,
                                              base.loading.increments);
-  out << "skips (ratio: seconds of the row over the defaults'): " << o.case_path << ", " << initial.bed.size() << " granules, D0 = " << D0 << ", "
+  out << "skips (ratio: seconds of the row over the defaults'): " << o.case_path << ", "
+      << initial.bed.size() << " granules, D0 = " << D0 << ", "
       << o.increments << " increments to D = " << D_goal << ", " << o.repeats
       << " repeats per configuration (median seconds)\n" << std::flush;
 

@@ -28,6 +28,9 @@ constexpr double kSettleWeight = 1e-3;
 // bed whose forces all tend to zero has no residual ratio that can fall.
 constexpr double kSettleShrink = 1e-3;
 
+// A settling progress line this often, s (FillOptions::progress).
+constexpr double kSettleProgressSeconds = 10.0;
+
 // Uniform in [0, 1) from the top 53 bits: the same sequence on every standard library.
 double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
@@ -138,12 +141,9 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
   const PotentialData data{&open, &bed.R0, &R, &P, &weight};
   EquilibriumObjective objective(data, bed.x, mean_R0, mean_weight, 0.0, o.neighbor_skin * mean_R0);
   Eigen::VectorXd u = objective.to_scaled(bed.x);
-  if (o.progress) {
-    ProgressObjective shown(objective, *o.progress, "ets: settling " + std::to_string(bed.size()) + " granules");
-    summary.settle = minimizer.minimize(shown, u);
-  } else {
-    summary.settle = minimizer.minimize(objective, u);
-  }
+  summary.settle = minimize_showing_progress(
+      minimizer, objective, u, o.progress,
+      [&] { return "ets: settling " + std::to_string(bed.size()) + " granules"; }, kSettleProgressSeconds);
   bed.x = objective.to_positions(u);
 
   double top = 0.0;

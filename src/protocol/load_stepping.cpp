@@ -337,13 +337,9 @@ class IncrementSolver {
                                      options_.neighbor_skin * totals_.mean_R0);
       Eigen::VectorXd u = objective.to_scaled(bed.x);
       const auto t0 = Clock::now();
-      if (options_.progress) {
-        ProgressObjective shown(objective, *options_.progress, "ets:   pass " + std::to_string(pass),
-                                kPassProgressSeconds);
-        s = minimizer.minimize(shown, u);
-      } else {
-        s = minimizer.minimize(objective, u);
-      }
+      s = minimize_showing_progress(
+          minimizer, objective, u, options_.progress,
+          [pass] { return "ets:   pass " + std::to_string(pass); }, kPassProgressSeconds);
       const double wall = seconds_since(t0);
       summary_.seconds_geometry += objective.seconds();
       summary_.seconds_minimisation += std::max(0.0, wall - objective.seconds());

@@ -47,4 +47,25 @@ TEST_CASE("progress objective: same values, a line per interval", "[solve][progr
     CHECK(shown.lines() == 0);
     CHECK(out.str().empty());
   }
+
+  SECTION("minimize_showing_progress: no stream, no wrapper and no label; a stream, the lines") {
+    ets::LbfgsOptions o;
+    o.tolerance = 1e-8;
+    int labels = 0;
+    auto label = [&] {
+      ++labels;
+      return std::string("label");
+    };
+    Eigen::VectorXd xa = x0, xb = x0;
+    const ets::MinimizerSummary sa =
+        ets::minimize_showing_progress(ets::LbfgsMinimizer(o), plain, xa, nullptr, label, 0.0);
+    CHECK(labels == 0);
+    std::ostringstream out;
+    const ets::MinimizerSummary sb =
+        ets::minimize_showing_progress(ets::LbfgsMinimizer(o), inner, xb, &out, label, 0.0);
+    CHECK(labels == 1);
+    CHECK(sa.evaluations == sb.evaluations);
+    CHECK(xa == xb);
+    CHECK_THAT(out.str(), StartsWith("label: 1 evaluations"));
+  }
 }

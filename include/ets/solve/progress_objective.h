@@ -15,7 +15,7 @@ class ProgressObjective : public Objective {
   /// Writes "<label>: N evaluations, residual ratio r, t s" (r of that evaluation) to `out`
   /// after an evaluation once `interval` seconds (>= 0) have passed since the start or the last
   /// line. `inner` and `out` must outlive this object.
-  ProgressObjective(Objective& inner, std::ostream& out, std::string label, double interval = 10.0);
+  ProgressObjective(Objective& inner, std::ostream& out, std::string label, double interval);
 
   Eigen::Index size() const override { return inner_.size(); }
   Evaluation evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) override;
@@ -34,5 +34,16 @@ class ProgressObjective : public Objective {
   Clock::time_point start_, last_;
   int evaluations_ = 0, lines_ = 0;
 };
+
+/// minimizer.minimize(objective, x), through a ProgressObjective on `progress` when that is not
+/// null (the label built only then).
+template <class Label>
+MinimizerSummary minimize_showing_progress(const Minimizer& minimizer, Objective& objective,
+                                           Eigen::VectorXd& x, std::ostream* progress,
+                                           Label label, double interval) {
+  if (!progress) return minimizer.minimize(objective, x);
+  ProgressObjective shown(objective, *progress, label(), interval);
+  return minimizer.minimize(shown, x);
+}
 
 }  // namespace ets
