@@ -97,6 +97,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   options.neighbor_skin = spec.solver.neighbor_skin;
   options.cap_fast_path = spec.solver.cap_fast_path;
   options.linearised_volumes = spec.solver.linearised_volumes;
+  options.consistent_newton = spec.solver.consistent_newton;
   options.progress = &progress;
   options.extrapolate = spec.solver.method == Method::Newton || spec.solver.method == Method::Auto;
   options.validate();
@@ -130,6 +131,8 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   summary.increments_done = c.increments_done;
   summary.increments_rejected = c.increments_rejected;
   summary.polished_passes = c.polished_passes;
+  summary.consistent_newton_runs = c.consistent_newton_runs;
+  summary.consistent_newton_converged = c.consistent_newton_converged;
   summary.fallback_passes = c.fallback_passes;
   summary.particles = result.bed.size();
   summary.method = to_string(spec.solver.method);

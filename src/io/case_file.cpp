@@ -68,7 +68,8 @@ const std::vector<Section>& schema() {
                    "adaptive", "min_step", "max_step"}},
       {"solver",
        {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations", "max_seconds",
-        "neighbor_skin", "cap_fast_path", "reuse_factorization", "linearised_volumes"}},
+        "neighbor_skin", "cap_fast_path", "reuse_factorization", "linearised_volumes",
+        "consistent_newton"}},
       {"output", {"dir", "vtk_every"}},
   };
   return sections;
@@ -505,6 +506,8 @@ SolverSpec read_solver(const Reader& r) {
   s.cap_fast_path = r.boolean("solver", "cap_fast_path").value_or(s.cap_fast_path);
   s.reuse_factorization = r.boolean("solver", "reuse_factorization").value_or(s.reuse_factorization);
   s.linearised_volumes = r.boolean("solver", "linearised_volumes").value_or(s.linearised_volumes);
+  s.consistent_newton = r.real("solver", "consistent_newton", Range{0.0, 1.0, false, true}, "",
+                               s.consistent_newton);
   return s;
 }
 
@@ -691,6 +694,7 @@ std::string final_case_text(const CaseSpec& spec, const Container& c,
   solver.insert("cap_fast_path", s.cap_fast_path);
   solver.insert("reuse_factorization", s.reuse_factorization);
   solver.insert("linearised_volumes", s.linearised_volumes);
+  solver.insert("consistent_newton", s.consistent_newton);
 
   toml::table output;
   output.insert("dir", spec.output.dir);

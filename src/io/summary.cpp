@@ -56,6 +56,8 @@ std::string summary_json(const RunSummary& s) {
   w.key("done").value(s.increments_done);
   w.key("rejected").value(s.increments_rejected);
   w.key("polished_passes").value(s.polished_passes);
+  w.key("consistent_newton_runs").value(s.consistent_newton_runs);
+  w.key("consistent_newton_converged").value(s.consistent_newton_converged);
   w.key("fallback_passes").value(s.fallback_passes);
   w.end_object();
   w.key("particles").value(s.particles);

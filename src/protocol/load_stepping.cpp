@@ -11,6 +11,7 @@
 #include "ets/error.h"
 #include "ets/mechanics/equilibrium_objective.h"
 #include "ets/mechanics/potential.h"
+#include "ets/protocol/consistent_newton.h"
 #include "ets/protocol/state_update.h"
 #include "ets/protocol/warm_start.h"
 #include "ets/solve/progress_objective.h"
@@ -234,6 +235,8 @@ class IncrementSolver {
     StaggerAcceleration acceleration;
     double best_change = std::numeric_limits<double>::infinity();
     int best_pass = 0;
+    // The residual ratio a consistent Newton solve last started from without converging.
+    double newton_failed_from = std::numeric_limits<double>::infinity();
     for (int pass = 1;; ++pass) {
       if (options_.max_seconds > 0.0 && seconds_since(start_) > options_.max_seconds) {
         a.timed_out = true;
@@ -309,8 +312,35 @@ class IncrementSolver {
                     fmt(r.residual_ratio);
         return a;
       }
+      if (options_.consistent_newton > 0.0 && loaded && punch_force == 0.0 &&
+          r.residual_ratio <= options_.consistent_newton &&
+          r.residual_ratio < kNewtonRetry * newton_failed_from) {
+        // bed.x and state come back at the lowest |F| found, state = S(bed.x): the next pass
+        // starts there (at once converged when Newton was) and the update checks §7's test.
+        if (!consistent(bed, container, Vpl_committed, state)) newton_failed_from = r.residual_ratio;
+        acceleration = StaggerAcceleration();
+        continue;
+      }
       acceleration.apply(frozen, state);
     }
+  }
+
+  bool consistent(Bed& bed, const Container& container, const std::vector<double>& Vpl_committed,
+                  ParticleState& state) {
+    ConsistentNewtonOptions o;
+    o.target = kNewtonMargin * options_.tolerance;
+    const ConsistentNewtonSummary s =
+        solve_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
+                         force_floor(options_.tolerance) * fallback_force(), o);
+    ++summary_.consistent_newton_runs;
+    summary_.consistent_newton_converged += s.converged;
+    summary_.seconds_tessellation += s.seconds_tessellation;
+    summary_.seconds_geometry += s.seconds_geometry;
+    summary_.seconds_minimisation += s.seconds_factorization;
+    summary_.seconds_factorization += s.seconds_factorization;
+    summary_.tessellations += s.state_updates;
+    summary_.cells_exact += s.state_updates * bed.size();
+    return s.converged;
   }
 
   StateUpdateSummary update(const Bed& bed, const Container& container,
@@ -366,6 +396,12 @@ class IncrementSolver {
   // A stagger whose change has not reached a new low in this many passes is cycling, not
   // converging: the increment is cut back instead of running out its max_passes.
   static constexpr int kStagnantPasses = 20;
+  // A consistent Newton solve that did not converge is tried again in the same attempt only
+  // from a state this much closer (each try costs tens of state updates).
+  static constexpr double kNewtonRetry = 0.1;
+  // Newton solves to this share of the tolerance, as the passes do (run_case.cpp's margin):
+  // the stagger's checking pass and update then leave the residual below the tolerance.
+  static constexpr double kNewtonMargin = 0.5;
   // The force scale of a pass that starts without contacts: H̄·R0².
   double fallback_force() const { return material_.hardness * totals_.mean_R0 * totals_.mean_R0; }
 
@@ -448,6 +484,8 @@ void LoadSteppingOptions::validate() const {
   if (!(max_seconds >= 0.0)) bad("solver", "solver.max_seconds", max_seconds, "must be >= 0 (0: no limit)");
   if (!(neighbor_skin >= 0.0 && neighbor_skin <= 1.0))
     bad("solver", "solver.neighbor_skin", neighbor_skin, "must be in [0, 1] (0: no Verlet list)");
+  if (!(consistent_newton >= 0.0 && consistent_newton < 1.0))
+    bad("solver", "solver.consistent_newton", consistent_newton, "must be in [0, 1) (0: off)");
 }
 
 CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,

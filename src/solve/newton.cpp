@@ -25,26 +25,6 @@ bool finite(const Evaluation& e, const Eigen::VectorXd& g) {
   return std::isfinite(e.energy) && std::isfinite(e.residual_ratio) && g.allFinite();
 }
 
-// H with a unit diagonal on variables that have no entry at all.
-Eigen::SparseMatrix<double> with_isolated_diagonal(const Eigen::SparseMatrix<double>& H) {
-  Eigen::VectorXd row_norm = Eigen::VectorXd::Zero(H.rows());
-  for (int k = 0; k < H.outerSize(); ++k)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(H, k); it; ++it)
-      row_norm[it.row()] += std::abs(it.value());
-  std::vector<Eigen::Triplet<double>> unit;
-  for (Eigen::Index i = 0; i < H.rows(); ++i)
-    if (row_norm[i] == 0.0) unit.emplace_back(i, i, 1.0);
-  if (unit.empty()) return H;
-  Eigen::SparseMatrix<double> D(H.rows(), H.cols());
-  D.setFromTriplets(unit.begin(), unit.end());
-  return H + D;
-}
-
-double mean_abs_diagonal(const Eigen::SparseMatrix<double>& H) {
-  const double s = H.diagonal().cwiseAbs().sum();
-  return H.rows() > 0 && s > 0.0 ? s / static_cast<double>(H.rows()) : 1.0;
-}
-
 }  // namespace
 
 void NewtonOptions::validate() const {

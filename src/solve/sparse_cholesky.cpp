@@ -1,6 +1,8 @@
 #include "ets/solve/sparse_cholesky.h"
 
 #include <algorithm>
+#include <cmath>
+#include <vector>
 
 #include <Eigen/CholmodSupport>
 
@@ -48,5 +50,24 @@ bool SparseCholesky::factorize(const Eigen::SparseMatrix<double>& A, double firs
 }
 
 Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const { return impl_->llt.solve(b); }
+
+Eigen::SparseMatrix<double> with_isolated_diagonal(const Eigen::SparseMatrix<double>& H) {
+  Eigen::VectorXd row_norm = Eigen::VectorXd::Zero(H.rows());
+  for (int k = 0; k < H.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(H, k); it; ++it)
+      row_norm[it.row()] += std::abs(it.value());
+  std::vector<Eigen::Triplet<double>> unit;
+  for (Eigen::Index i = 0; i < H.rows(); ++i)
+    if (row_norm[i] == 0.0) unit.emplace_back(i, i, 1.0);
+  if (unit.empty()) return H;
+  Eigen::SparseMatrix<double> D(H.rows(), H.cols());
+  D.setFromTriplets(unit.begin(), unit.end());
+  return H + D;
+}
+
+double mean_abs_diagonal(const Eigen::SparseMatrix<double>& H) {
+  const double s = H.diagonal().cwiseAbs().sum();
+  return H.rows() > 0 && s > 0.0 ? s / static_cast<double>(H.rows()) : 1.0;
+}
 
 }  // namespace ets

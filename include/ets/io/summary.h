@@ -18,6 +18,8 @@ struct RunSummary {
   int increments_done = 0;
   int increments_rejected = 0;   ///< cut back or failed
   int polished_passes = 0;       ///< L-BFGS passes that FIRE finished
+  int consistent_newton_runs = 0;       ///< Newton solves of the consistent forces
+  int consistent_newton_converged = 0;  ///< of them, those that reached the tolerance
   int fallback_passes = 0;       ///< passes where `auto` fell back from Newton to L-BFGS
   int particles = 0;
   std::string method;            ///< "fire" | "lbfgs" | "newton" | "auto"

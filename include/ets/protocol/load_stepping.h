@@ -46,6 +46,11 @@ struct LoadSteppingOptions {
   /// Skip the cells whose volume cannot change the state (state_update.h, VolumeCache):
   /// linearised volumes between exact ones, CGAL only when many cells need recomputing.
   bool linearised_volumes = false;
+  /// Once the updated state of a stagger pass has a residual ratio <= this (and it carries
+  /// load, under displacement control), Newton on the consistent forces (consistent_newton.h)
+  /// finishes the increment; the stagger's next pass and update then check §7's test as
+  /// usual. 0: the stagger alone. Valid: [0, 1).
+  double consistent_newton = 1e-3;
   /// A minimisation that runs longer than kPassProgressSeconds writes a progress line here
   /// (ProgressObjective) every kPassProgressSeconds (null: none).
   std::ostream* progress = nullptr;
@@ -75,6 +80,8 @@ struct CompactionSummary {
   int increments_done = 0;
   int increments_rejected = 0; ///< failed attempts that were cut back
   int polished_passes = 0;     ///< passes the polishing minimiser finished
+  int consistent_newton_runs = 0;       ///< Newton solves of the consistent forces
+  int consistent_newton_converged = 0;  ///< of them, those that reached the tolerance
   int fallback_passes = 0;     ///< passes where `auto` fell back from Newton to L-BFGS
   double seconds_tessellation = 0.0;
   double seconds_geometry = 0.0;      ///< in potential evaluations

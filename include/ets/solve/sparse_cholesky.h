@@ -41,4 +41,11 @@ class SparseCholesky {
   double last_shift_ = 0.0;
 };
 
+/// H with a unit diagonal on the variables that have no entry at all (a particle without
+/// contacts), so that they never make a factorisation singular: their step is −g = 0.
+Eigen::SparseMatrix<double> with_isolated_diagonal(const Eigen::SparseMatrix<double>& H);
+
+/// The mean |H_ii| (1 for an empty or zero diagonal): the scale of a first shift.
+double mean_abs_diagonal(const Eigen::SparseMatrix<double>& H);
+
 }  // namespace ets

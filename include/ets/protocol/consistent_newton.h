@@ -1,0 +1,58 @@
+#pragma once
+// Newton–Krylov on the consistent forces of one increment: F(x) = f(x; S(x)), the forces of
+// ets-model.md §6 with the state S(x) (cells → P̄ → Vpl → Vt → R, §7 step 3) updated at x.
+// F(x) = 0 is the fixed point the stagger (§7 steps 2–4) iterates towards: x is then the
+// frozen-state equilibrium of its own state, so one more pass does not move it and the update
+// does not change the state. The stagger converges linearly at best and, once granules near
+// filling make R a steep function of x, not at all (docs/numerics.md, "Known limit"); Newton on
+// F converges quadratically from close enough (measured: 5e-4 → 1e-9 in 2–4 steps).
+//
+// Each step solves J p = F, J = −∂F/∂x, by GMRES (gmres.h) with J applied by forward
+// differences of F (one state update and one force evaluation per Krylov vector) and the
+// frozen Hessian of the pass with its volume feedback (stiffness.h; the feedback makes the
+// frozen problem respond like the consistent one) factorised by CHOLMOD as the right
+// preconditioner. A backtracking line search on ‖F‖ globalises it; it stops at the first
+// state with residual ratio <= the target, or when a step cannot lower ‖F‖.
+#include <string>
+#include <vector>
+
+#include "ets/geometry/container.h"
+#include "ets/mechanics/bed.h"
+#include "ets/model/material.h"
+
+namespace ets {
+
+struct ConsistentNewtonOptions {
+  double target = 5e-7;          ///< residual ratio to reach (§7), > 0
+  int max_steps = 8;             ///< Newton steps, >= 1
+  int krylov_vectors = 20;       ///< GMRES vectors per step (state updates), >= 1
+  double krylov_tolerance = 1e-3;  ///< GMRES's relative residual, in (0, 1)
+  /// Largest displacement of a centre in one step, in units of `length`: a step stays within
+  /// the range where the cells (and so F) are smooth in x. > 0.
+  double max_step = 0.05;
+  /// Forward-difference step of J·v: the largest displacement, in units of `length`. > 0.
+  double difference_step = 1e-7;
+};
+
+struct ConsistentNewtonSummary {
+  bool converged = false;
+  std::string message;            ///< why not converged
+  int steps = 0;                  ///< accepted Newton steps
+  int state_updates = 0;          ///< state updates (CGAL tessellations), all uses
+  double residual_ratio = 0.0;    ///< of the returned state
+  std::vector<double> history;    ///< residual ratio at the start and after every step
+  double seconds_tessellation = 0.0, seconds_geometry = 0.0, seconds_factorization = 0.0;
+};
+
+/// From bed.x, solves F(x) = 0. `state` holds a state of the bed (the R guesses of the
+/// updates); on return bed.x is the point with the lowest ‖F‖ found and `state` = S(bed.x),
+/// whether or not it converged. `length` scales positions (R̄0), `force_floor` is
+/// PotentialData::force_floor (N). Exact cells at every update (no VolumeCache: the
+/// differences need F to be a function of x alone).
+ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
+                                         const Material& material,
+                                         const std::vector<double>& Vpl_committed,
+                                         ParticleState& state, double length, double force_floor,
+                                         const ConsistentNewtonOptions& options);
+
+}  // namespace ets

@@ -1,0 +1,140 @@
+// Newton–Krylov on the consistent forces: from a lagged (one-pass) state it converges fast to a
+// state the stagger leaves unchanged, and it finds the fixed point the stagger converges to.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "ets/mechanics/potential.h"
+#include "ets/protocol/consistent_newton.h"
+#include "ets/protocol/load_stepping.h"
+#include "ets/protocol/state_update.h"
+#include "ets/solve/lbfgs.h"
+#include "support/approx.h"
+#include "support/beds.h"
+
+using namespace ets;
+
+namespace {
+
+struct Last : IncrementObserver {
+  CurveRow row;
+  void on_increment(const CurveRow& r, const Bed&, const ParticleState&, const Container&) override {
+    row = r;
+  }
+};
+
+Material demo_material() {
+  Material m;
+  m.hardness = 50e6;
+  m.bulk_modulus = 7e9;
+  m.porosity = 0.25;
+  m.densification = true;
+  return m;
+}
+
+// A jittered 3×3×3 lattice of the demo's granules compacted in a box to D = `D`, one stagger
+// pass per increment (lagged): loaded, impinged, and its state not yet consistent.
+struct LaggedBed {
+  static constexpr double kR0 = 0.5e-3;  // mean initial radius of the lattice's granules, m
+  Bed bed;
+  Container box;
+  ParticleState state;
+  Material material = demo_material();
+  explicit LaggedBed(double D) {
+    bed = test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
+    LoadSteppingOptions o;
+    o.target_solid_fraction = D;
+    o.increments = 8;
+    o.strain_ratio = Vec3(1, 1, 1);
+    o.stagger = Stagger::Lagged;
+    o.consistent_newton = 0.0;
+    Last last;
+    const CompactionSummary s =
+        compact(bed, box, state, material, LbfgsMinimizer(LbfgsOptions{}), o, last);
+    REQUIRE(s.completed);
+    committed = state.Vpl;
+  }
+  // PotentialData::force_floor of the run: force_floor(tolerance)·H̄·R̄0², R̄0 = 0.5 mm.
+  double floor() const { return force_floor(1e-6) * material.hardness * kR0 * kR0; }
+  // The residual ratio of the consistent forces at bed.x (the state updated there).
+  double consistent_residual(ParticleState& st) const {
+    const StateUpdateSummary up = update_state(bed, box, material, committed, st);
+    REQUIRE(up.ok);
+    PotentialData d{&box, &bed.R0, &st.R, &st.P, nullptr, nullptr, nullptr, floor()};
+    return evaluate_potential(d, bed.x).residual_ratio;
+  }
+  std::vector<double> committed;  // Vpl of the last converged increment
+};
+
+}  // namespace
+
+TEST_CASE("consistent Newton converges fast from a lagged state to a fixed point of the stagger",
+          "[protocol][consistent_newton]") {
+  LaggedBed lagged(0.6);
+  ParticleState start = lagged.state;
+  const double r0 = lagged.consistent_residual(start);
+  // One pass per increment leaves the consistent forces far from balance: Newton has work.
+  CHECK(r0 > 1e-2);
+
+  ConsistentNewtonOptions o;
+  o.target = 1e-10;
+  ParticleState state = lagged.state;
+  const ConsistentNewtonSummary s =
+      solve_consistent(lagged.bed, lagged.box, lagged.material, lagged.committed, state,
+                       LaggedBed::kR0, lagged.floor(), o);
+  INFO(s.message);
+  for (double h : s.history) UNSCOPED_INFO("residual ratio " << h);
+  REQUIRE(s.converged);
+  CHECK(s.residual_ratio <= 1e-10);
+  CHECK(s.history.front() == Approx(r0).epsilon(1e-12));
+  CHECK(s.steps <= 6);
+  // Quadratic near the solution: each of the last two steps shrinks the residual at least
+  // 100-fold (the stagger contracts by ~0.77 per pass where it converges at all).
+  const std::size_t k = s.history.size();
+  REQUIRE(k >= 3);
+  CHECK(s.history[k - 1] <= 1e-2 * s.history[k - 2]);
+  CHECK(s.history[k - 2] <= 1e-2 * s.history[k - 3]);
+
+  // The state returned is S(x): updating it again changes nothing, and the frozen pass (with
+  // its volume feedback) starts converged, so the stagger stops at its next check.
+  ParticleState again = state;
+  const StateUpdateSummary up =
+      update_state(lagged.bed, lagged.box, lagged.material, lagged.committed, again);
+  REQUIRE(up.ok);
+  CHECK(up.change <= 1e-12);  // the R solve's own tolerance is 1e-14 relative
+  PotentialData frozen{&lagged.box, &lagged.bed.R0, &state.R, &state.P, nullptr, &state.Vt,
+                       &state.feedback, lagged.floor()};
+  CHECK(evaluate_potential(frozen, lagged.bed.x).residual_ratio <= 1e-10);
+}
+
+TEST_CASE("the stagger reaches the same states with and without consistent Newton",
+          "[protocol][consistent_newton]") {
+  auto run = [](double consistent_newton, CompactionSummary& summary) {
+    Container box;
+    Bed bed = test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
+    ParticleState state;
+    LoadSteppingOptions o;
+    o.target_solid_fraction = 0.6;
+    o.increments = 8;
+    o.strain_ratio = Vec3(1, 1, 1);
+    o.consistent_newton = consistent_newton;
+    Last last;
+    summary = compact(bed, box, state, demo_material(), LbfgsMinimizer(LbfgsOptions{}), o, last);
+    REQUIRE(summary.completed);
+    return last.row;
+  };
+  CompactionSummary with, without;
+  const CurveRow a = run(1e-3, with), b = run(0.0, without);
+  WARN("consistent Newton: " << with.consistent_newton_converged << " of "
+                             << with.consistent_newton_runs << " solves converged; passes "
+                             << a.passes << " against " << b.passes << " in the last increment");
+  CHECK(with.consistent_newton_converged >= 1);  // the case exercises it
+  CHECK(without.consistent_newton_runs == 0);
+  CHECK(a.residual_ratio <= 1e-6);
+  CHECK(a.stagger_change <= 1e-6);
+  // Both stop at residual 1e-6 and stagger 1e-6: the same equilibrium to ~1e-5 at worst (as
+  // FIRE, L-BFGS and Newton in test_load_stepping.cpp).
+  CHECK(test::rel_diff(a.upper_punch_pressure, b.upper_punch_pressure) <= 1e-4);
+  CHECK(test::rel_diff(a.die_wall_pressure, b.die_wall_pressure) <= 1e-4);
+}
