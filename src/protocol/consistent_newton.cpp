@@ -4,6 +4,7 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <ostream>
 
 #include <Eigen/Core>
 
@@ -100,6 +101,7 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
                                          const ConsistentNewtonOptions& o) {
   assert(o.target > 0.0 && o.max_steps >= 1 && o.krylov_vectors >= 1 && o.max_step > 0.0 &&
          o.difference_step > 0.0 && length > 0.0);
+  const auto start = Clock::now();
   ConsistentNewtonSummary summary;
   ConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor, summary);
   Eigen::VectorXd F;
@@ -191,6 +193,11 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
     }
     ++summary.steps;
     summary.history.push_back(rr);
+    const double elapsed = since(start);
+    if (o.progress && elapsed > o.progress_seconds)
+      *o.progress << "ets:   consistent Newton step " << summary.steps << ": residual ratio " << rr
+                  << ", " << g.iterations << " Krylov vectors, " << summary.state_updates
+                  << " state updates, " << static_cast<int>(elapsed) << " s" << std::endl;
   }
 }
 

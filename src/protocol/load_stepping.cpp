@@ -329,6 +329,8 @@ class IncrementSolver {
                   ParticleState& state) {
     ConsistentNewtonOptions o;
     o.target = kNewtonMargin * options_.tolerance;
+    o.progress = options_.progress;
+    o.progress_seconds = kPassProgressSeconds;
     const ConsistentNewtonSummary s =
         solve_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
                          force_floor(options_.tolerance) * fallback_force(), o);

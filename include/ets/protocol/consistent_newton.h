@@ -13,6 +13,7 @@
 // frozen problem respond like the consistent one) factorised by CHOLMOD as the right
 // preconditioner. A backtracking line search on ‖F‖ globalises it; it stops at the first
 // state with residual ratio <= the target, or when a step cannot lower ‖F‖.
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,10 @@ struct ConsistentNewtonOptions {
   double max_step = 0.05;
   /// Forward-difference step of J·v: the largest displacement, in units of `length`. > 0.
   double difference_step = 1e-7;
+  /// Once the solve has run longer than progress_seconds, each Newton step writes a line here
+  /// (null: none). >= 0.
+  std::ostream* progress = nullptr;
+  double progress_seconds = 30.0;
 };
 
 struct ConsistentNewtonSummary {
