@@ -100,7 +100,7 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
                                          ParticleState& state, double length, double force_floor,
                                          const ConsistentNewtonOptions& o) {
   assert(o.target > 0.0 && o.max_steps >= 1 && o.krylov_vectors >= 1 && o.max_step > 0.0 &&
-         o.difference_step > 0.0 && length > 0.0);
+         o.difference_step > 0.0 && o.progress_seconds >= 0.0 && length > 0.0);
   const auto start = Clock::now();
   ConsistentNewtonSummary summary;
   ConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor, summary);

@@ -24,54 +24,46 @@ struct Last : IncrementObserver {
   }
 };
 
-Material demo_material() {
-  Material m;
-  m.hardness = 50e6;
-  m.bulk_modulus = 7e9;
-  m.porosity = 0.25;
-  m.densification = true;
-  return m;
-}
-
-// A jittered 3×3×3 lattice of the demo's granules compacted in a box to D = `D`, one stagger
-// pass per increment (lagged): loaded, impinged, and its state not yet consistent.
-struct LaggedBed {
-  static constexpr double kR0 = 0.5e-3;  // mean initial radius of the lattice's granules, m
+// A jittered 3×3×3 lattice of the demo's granules compacted in a box to D in 8 increments.
+struct Lattice {
+  static constexpr double kR0 = 0.5e-3;  // mean initial radius of its granules, m
   Bed bed;
   Container box;
   ParticleState state;
-  Material material = demo_material();
-  explicit LaggedBed(double D) {
+  Material material = test::demo_material();
+  CompactionSummary summary;
+  CurveRow last;  // the last increment
+  Lattice(double D, Stagger stagger, double consistent_newton) {
     bed = test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
     LoadSteppingOptions o;
     o.target_solid_fraction = D;
     o.increments = 8;
     o.strain_ratio = Vec3(1, 1, 1);
-    o.stagger = Stagger::Lagged;
-    o.consistent_newton = 0.0;
-    Last last;
-    const CompactionSummary s =
-        compact(bed, box, state, material, LbfgsMinimizer(LbfgsOptions{}), o, last);
-    REQUIRE(s.completed);
-    committed = state.Vpl;
+    o.stagger = stagger;
+    o.consistent_newton = consistent_newton;
+    Last observer;
+    summary = compact(bed, box, state, material, LbfgsMinimizer(LbfgsOptions{}), o, observer);
+    REQUIRE(summary.completed);
+    last = observer.row;
   }
-  // PotentialData::force_floor of the run: force_floor(tolerance)·H̄·R̄0², R̄0 = 0.5 mm.
+  // PotentialData::force_floor of the run: force_floor(tolerance)·H̄·R̄0².
   double floor() const { return force_floor(1e-6) * material.hardness * kR0 * kR0; }
   // The residual ratio of the consistent forces at bed.x (the state updated there).
   double consistent_residual(ParticleState& st) const {
-    const StateUpdateSummary up = update_state(bed, box, material, committed, st);
+    const StateUpdateSummary up = update_state(bed, box, material, state.Vpl, st);
     REQUIRE(up.ok);
     PotentialData d{&box, &bed.R0, &st.R, &st.P, nullptr, nullptr, nullptr, floor()};
     return evaluate_potential(d, bed.x).residual_ratio;
   }
-  std::vector<double> committed;  // Vpl of the last converged increment
 };
 
 }  // namespace
 
 TEST_CASE("consistent Newton converges fast from a lagged state to a fixed point of the stagger",
           "[protocol][consistent_newton]") {
-  LaggedBed lagged(0.6);
+  // One pass per increment (lagged): loaded and impinged, its state not yet consistent.
+  Lattice lagged(0.6, Stagger::Lagged, 0.0);
+  const std::vector<double> committed = lagged.state.Vpl;  // of the last increment
   ParticleState start = lagged.state;
   const double r0 = lagged.consistent_residual(start);
   // One pass per increment leaves the consistent forces far from balance: Newton has work.
@@ -81,8 +73,8 @@ TEST_CASE("consistent Newton converges fast from a lagged state to a fixed point
   o.target = 1e-10;
   ParticleState state = lagged.state;
   const ConsistentNewtonSummary s =
-      solve_consistent(lagged.bed, lagged.box, lagged.material, lagged.committed, state,
-                       LaggedBed::kR0, lagged.floor(), o);
+      solve_consistent(lagged.bed, lagged.box, lagged.material, committed, state,
+                       Lattice::kR0, lagged.floor(), o);
   INFO(s.message);
   for (double h : s.history) UNSCOPED_INFO("residual ratio " << h);
   REQUIRE(s.converged);
@@ -100,7 +92,7 @@ TEST_CASE("consistent Newton converges fast from a lagged state to a fixed point
   // its volume feedback) starts converged, so the stagger stops at its next check.
   ParticleState again = state;
   const StateUpdateSummary up =
-      update_state(lagged.bed, lagged.box, lagged.material, lagged.committed, again);
+      update_state(lagged.bed, lagged.box, lagged.material, committed, again);
   REQUIRE(up.ok);
   CHECK(up.change <= 1e-12);  // the R solve's own tolerance is 1e-14 relative
   PotentialData frozen{&lagged.box, &lagged.bed.R0, &state.R, &state.P, nullptr, &state.Vt,
@@ -110,27 +102,14 @@ TEST_CASE("consistent Newton converges fast from a lagged state to a fixed point
 
 TEST_CASE("the stagger reaches the same states with and without consistent Newton",
           "[protocol][consistent_newton]") {
-  auto run = [](double consistent_newton, CompactionSummary& summary) {
-    Container box;
-    Bed bed = test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
-    ParticleState state;
-    LoadSteppingOptions o;
-    o.target_solid_fraction = 0.6;
-    o.increments = 8;
-    o.strain_ratio = Vec3(1, 1, 1);
-    o.consistent_newton = consistent_newton;
-    Last last;
-    summary = compact(bed, box, state, demo_material(), LbfgsMinimizer(LbfgsOptions{}), o, last);
-    REQUIRE(summary.completed);
-    return last.row;
-  };
-  CompactionSummary with, without;
-  const CurveRow a = run(1e-3, with), b = run(0.0, without);
-  WARN("consistent Newton: " << with.consistent_newton_converged << " of "
-                             << with.consistent_newton_runs << " solves converged; passes "
+  const Lattice with(0.6, Stagger::Converged, 1e-3), without(0.6, Stagger::Converged, 0.0);
+  const CurveRow& a = with.last;
+  const CurveRow& b = without.last;
+  WARN("consistent Newton: " << with.summary.consistent_newton_converged << " of "
+                             << with.summary.consistent_newton_runs << " solves converged; passes "
                              << a.passes << " against " << b.passes << " in the last increment");
-  CHECK(with.consistent_newton_converged >= 1);  // the case exercises it
-  CHECK(without.consistent_newton_runs == 0);
+  CHECK(with.summary.consistent_newton_converged >= 1);  // the case exercises it
+  CHECK(without.summary.consistent_newton_runs == 0);
   CHECK(a.residual_ratio <= 1e-6);
   CHECK(a.stagger_change <= 1e-6);
   // Both stop at residual 1e-6 and stagger 1e-6: the same equilibrium to ~1e-5 at worst (as

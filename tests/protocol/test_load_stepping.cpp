@@ -26,15 +26,6 @@ struct Rows : IncrementObserver {
   void on_cutback(int, int n, const std::string&) override { cutbacks.push_back(n); }
 };
 
-Material demo_material() {
-  Material m;
-  m.hardness = 50e6;
-  m.bulk_modulus = 7e9;
-  m.porosity = 0.25;
-  m.densification = true;
-  return m;
-}
-
 // Eight granules in a die of radius 1.6 mm: two layers of four, slightly jittered.
 Bed small_die_bed(Container& die) {
   Bed bed;
@@ -64,7 +55,7 @@ TEST_CASE("a small die run converges and the punch forces balance", "[protocol][
   o.increments = 8;
   Rows rows;
   const LbfgsMinimizer lbfgs(LbfgsOptions{});
-  const CompactionSummary s = compact(bed, die, state, demo_material(), lbfgs, o, rows);
+  const CompactionSummary s = compact(bed, die, state, test::demo_material(), lbfgs, o, rows);
   REQUIRE(s.completed);
   REQUIRE(rows.rows.size() == 8);
   const CurveRow& last = rows.rows.back();
@@ -90,7 +81,7 @@ TEST_CASE("FIRE, L-BFGS and Newton reach the same final state", "[protocol][load
     o.target_solid_fraction = 0.8;
     o.increments = 6;
     o.strain_ratio = Vec3(1, 1, 1);
-    Material mat = demo_material();
+    Material mat = test::demo_material();
     mat.porosity = 0.0;
     Rows rows;
     const CompactionSummary s = compact(bed, box, state, mat, m, o, rows);
@@ -118,7 +109,7 @@ TEST_CASE("force control reaches the state displacement control reaches at that 
   // Without densification the model has no history (Vpl = V0), so the equilibrium at a given
   // punch position does not depend on the path: a force-controlled run to the pressure that
   // displacement control measured must end at the same solid fraction.
-  Material mat = demo_material();
+  Material mat = test::demo_material();
   mat.porosity = 0.0;
   mat.densification = false;
   auto run = [&](const LoadSteppingOptions& o, Bed& bed, Container& die) {
@@ -149,7 +140,7 @@ TEST_CASE("force control reaches the state displacement control reaches at that 
 
 TEST_CASE("adaptive increments grow on easy steps and end exactly at the target",
           "[protocol][load_stepping]") {
-  Material mat = demo_material();
+  Material mat = test::demo_material();
   mat.porosity = 0.0;
   mat.densification = false;  // no history: both runs must end in the same state
   auto run = [&](const LoadSteppingOptions& o) {
@@ -194,7 +185,7 @@ TEST_CASE("a run past its time bound stops at once and keeps what converged",
   o.increments = 8;
   o.max_seconds = 1e-9;  // spent before the first pass
   Rows rows;
-  const CompactionSummary s = compact(bed, die, state, demo_material(), LbfgsMinimizer(LbfgsOptions{}), o, rows);
+  const CompactionSummary s = compact(bed, die, state, test::demo_material(), LbfgsMinimizer(LbfgsOptions{}), o, rows);
   CHECK_FALSE(s.completed);
   CHECK(s.timed_out);
   CHECK(s.message.find("time limit") != std::string::npos);
@@ -210,7 +201,7 @@ TEST_CASE("a target below the initial solid fraction is an input error", "[proto
   o.target_solid_fraction = 0.05;
   Rows rows;
   const LbfgsMinimizer lbfgs(LbfgsOptions{});
-  REQUIRE_THROWS_WITH(compact(bed, die, state, demo_material(), lbfgs, o, rows),
+  REQUIRE_THROWS_WITH(compact(bed, die, state, test::demo_material(), lbfgs, o, rows),
                       Catch::Contains("loading.target_solid_fraction") &&
                           Catch::Contains("initial solid fraction"));
 }
@@ -250,7 +241,7 @@ TEST_CASE("a failing increment is cut back five times, then the run stops", "[pr
   const LbfgsMinimizer lbfgs(LbfgsOptions{});
   // kMaxRestarts + 1 = 11 failed calls fail one pass.
   const FailingAfter failing(lbfgs, 12, 11, 3);  // a few increments, then a failing one
-  const CompactionSummary s = compact(bed, die, state, demo_material(), failing, o, rows);
+  const CompactionSummary s = compact(bed, die, state, test::demo_material(), failing, o, rows);
   CHECK_FALSE(s.completed);
   CHECK_THAT(s.message, Catch::Contains("cut-backs") && Catch::Contains("made to fail"));
   REQUIRE(rows.cutbacks.size() >= 6);  // the one-off failure, then the final run of them

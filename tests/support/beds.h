@@ -6,9 +6,20 @@
 
 #include "ets/geometry/container.h"
 #include "ets/mechanics/bed.h"
+#include "ets/model/material.h"
 #include "support/approx.h"
 
 namespace ets::test {
+
+/// The material of the demo case (cases/mcc_die.toml): MCC-like porous granules that densify.
+inline Material demo_material() {
+  Material m;
+  m.hardness = 50e6;
+  m.bulk_modulus = 7e9;
+  m.porosity = 0.25;
+  m.densification = true;
+  return m;
+}
 
 /// An n×n×n simple-cubic lattice of spacing `a` in a box whose walls lie a/2 beyond the outer
 /// layer, with positions jittered by `jitter`·a and radii R0 in [r_lo, r_hi]·a/2.
