@@ -315,11 +315,19 @@ class IncrementSolver {
       if (options_.consistent_newton > 0.0 && loaded && punch_force == 0.0 &&
           r.residual_ratio <= options_.consistent_newton &&
           r.residual_ratio < kNewtonRetry * newton_failed_from) {
-        // bed.x and state come back at the lowest |F| found, state = S(bed.x): the next pass
-        // starts there (at once converged when Newton was) and the update checks §7's test.
-        if (!consistent(bed, container, Vpl_committed, state)) newton_failed_from = r.residual_ratio;
-        acceleration = StaggerAcceleration();
-        continue;
+        // Converged: bed.x and state = S(bed.x) are the solution, the next pass starts
+        // converged there and the update checks §7's test. Not converged: the stagger goes on
+        // from its own state, as if Newton had not run (a stalled Newton leaves the bed at a
+        // contact kink, from which the stagger measured worse than from where it was).
+        const std::vector<Vec3> x_before = bed.x;
+        const ParticleState state_before = state;
+        if (consistent(bed, container, Vpl_committed, state)) {
+          acceleration = StaggerAcceleration();
+          continue;
+        }
+        newton_failed_from = r.residual_ratio;
+        bed.x = x_before;
+        state = state_before;
       }
       acceleration.apply(frozen, state);
     }
