@@ -28,8 +28,8 @@ struct ConsistentNewtonOptions {
   int max_steps = 8;             ///< Newton steps, >= 1
   int krylov_vectors = 20;       ///< GMRES vectors per step (state updates), >= 1
   double krylov_tolerance = 1e-3;  ///< GMRES's relative residual, in (0, 1)
-  /// Largest displacement of a centre in one step, in units of `length`: a step stays within
-  /// the range where the cells (and so F) are smooth in x. > 0.
+  /// Largest displacement of a centre in one step, in units of `length`: how far the linear
+  /// model of F is trusted (F has kinks where contacts open or close). > 0.
   double max_step = 0.05;
   /// Forward-difference step of J·v: the largest displacement, in units of `length`. > 0.
   double difference_step = 1e-7;
