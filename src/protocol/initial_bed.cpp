@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <sstream>
+#include <utility>
 
 #include "ets/error.h"
 #include "ets/io/results.h"
+#include "ets/protocol/state_update.h"
 #include "ets/solve/make_minimizer.h"
 
 namespace ets {
@@ -50,7 +52,31 @@ InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress) {
     return out;
   }
 
-  out.bed = read_particles_csv(spec.particles.file).bed;
+  ParticleTable table = read_particles_csv(spec.particles.file);
+  out.bed = std::move(table.bed);
+  if (table.state.size() == out.bed.size()) {
+    // V0 written with 17 digits reads back within a few ulps of initial_volume(R0): such a
+    // value is V0 exactly, so that a poured bed's file starts bit for bit as its fill did.
+    constexpr double kReadBack = 1e-12;
+    std::vector<double> Vpl = std::move(table.state.Vpl);
+    bool densified = false;
+    for (int i = 0; i < out.bed.size(); ++i) {
+      const double V0 = initial_volume(out.bed.R0[i]);
+      if (!(Vpl[i] > 0.0 && Vpl[i] <= V0 * (1.0 + kReadBack))) {
+        std::ostringstream v;
+        v.precision(17);
+        v << Vpl[i];
+        throw InputError(spec.particles.file, "V_pl on row " + std::to_string(i + 2), v.str(),
+                         "must be in (0, V0] with V0 = 4/3 pi R0^3 (m^3)");
+      }
+      if (Vpl[i] >= V0 * (1.0 - kReadBack)) {
+        Vpl[i] = V0;
+      } else {
+        densified = true;
+      }
+    }
+    if (densified) out.Vpl = std::move(Vpl);
+  }
   const double z_top = spec.container.shape == ContainerShape::Box
                            ? spec.container.size.z()
                            : (spec.container.z_top > 0.0 ? spec.container.z_top : top_of(out.bed));

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include "ets/error.h"
 #include "ets/mechanics/equilibrium_objective.h"
@@ -520,8 +521,15 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
 
   const std::optional<Schedule> schedule =
       force ? std::nullopt : std::optional<Schedule>(std::in_place, container, totals.Vtrue, options);
-  std::vector<double> Vpl_committed(bed.size());
-  for (int i = 0; i < bed.size(); ++i) Vpl_committed[i] = initial_volume(bed.R0[i]);
+  std::vector<double> Vpl_committed = options.initial_Vpl;
+  if (Vpl_committed.empty()) {
+    Vpl_committed.resize(bed.size());
+    for (int i = 0; i < bed.size(); ++i) Vpl_committed[i] = initial_volume(bed.R0[i]);
+  } else if (static_cast<int>(Vpl_committed.size()) != bed.size()) {
+    throw std::invalid_argument("LoadSteppingOptions::initial_Vpl has " +
+                                std::to_string(Vpl_committed.size()) + " entries for " +
+                                std::to_string(bed.size()) + " particles");
+  }
 
   IncrementSolver solver(material, minimizer, polish, options, totals, summary);
   // The state of the initial bed; its positions are taken as they are (a poured bed is in
@@ -532,6 +540,15 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
       summary.message = "initial state: " + up.message;
       return summary;
     }
+  }
+  // A restart that starts under load is loaded from its first increment (the affine predictor,
+  // the volume feedback, consistent Newton), as it was when its run stopped. A fresh bed
+  // starts loose whatever it touches.
+  bool loaded = false;
+  if (!options.initial_Vpl.empty()) {
+    PotentialData d{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr, nullptr, 0.0};
+    const PotentialResult r = evaluate_potential(d, bed.x);
+    loaded = r.valid && r.wall_force[static_cast<int>(Wall::Top)] > 0.0;
   }
 
   // The load parameter λ ∈ [0, 1]: wall displacement (solid fraction through the schedule) or
@@ -554,7 +571,6 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
   Predictor predictor;
 
   double lambda = 0.0;
-  bool loaded = false;
   for (int k = 1; lambda < 1.0; ++k) {
     const auto t0 = Clock::now();
     const double lambda_k = options.adaptive ? std::min(1.0, lambda + span(lambda, amount))

@@ -2,6 +2,7 @@
 // The bed and container a case starts from: filled and settled, or read from a particle file.
 #include <optional>
 #include <ostream>
+#include <vector>
 
 #include "ets/geometry/container.h"
 #include "ets/io/case_spec.h"
@@ -14,6 +15,10 @@ struct InitialBed {
   Bed bed;
   Container container;             ///< lower punch at z = 0, upper at the top of the bed
   std::optional<FillSummary> fill; ///< present when the bed was filled
+  /// The plastic volumes V_pl of a particle file whose granules have densified (a restart from
+  /// a run's particles.csv), m³; empty when every V_pl is V0 (to 1e-12) or the file has no
+  /// state columns: Vpl then starts at V0.
+  std::vector<double> Vpl;
 };
 
 /// The initial container of the case, with its top at `z_top`.
@@ -21,7 +26,8 @@ Container initial_container(const ContainerSpec& spec, double z_top);
 
 /// Fills (particles.count) or reads (particles.file) the bed. The upper punch starts at
 /// container.z_top when given, else at max(z + R0). Throws InputError when a particle of the
-/// file lies outside the container (naming the file and the particle's row). A fill writes a
+/// file lies outside the container, or its V_pl is not in (0, V0] (naming the file and the
+/// particle's row). A fill writes a
 /// settling progress line every 10 s to `progress` (when not null).
 InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress = nullptr);
 

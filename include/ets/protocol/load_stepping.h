@@ -5,6 +5,7 @@
 // when a solve fails.
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "ets/geometry/container.h"
 #include "ets/io/case_spec.h"
@@ -51,6 +52,10 @@ struct LoadSteppingOptions {
   /// finishes the increment; the stagger's next pass and update then check §7's test as
   /// usual. 0: the stagger alone. Valid: [0, 1).
   double consistent_newton = 1e-3;
+  /// The committed plastic volumes to start from, one per particle, m³ (a restart from a
+  /// run's particles.csv, InitialBed::Vpl); empty: V0 for every particle. compact() throws
+  /// std::invalid_argument when the size is not the bed's.
+  std::vector<double> initial_Vpl;
   /// A minimisation that runs longer than kPassProgressSeconds writes a progress line here
   /// (ProgressObjective) every kPassProgressSeconds (null: none).
   std::ostream* progress = nullptr;
