@@ -238,13 +238,17 @@ class IncrementSolver {
     int best_pass = 0;
     // The residual ratio a consistent Newton solve last started from without converging.
     double newton_failed_from = std::numeric_limits<double>::infinity();
+    // The pass after a converged Newton solve only checks it (it starts converged): it runs
+    // even past the time limit, so that a solution found at the limit is not thrown away.
+    bool checking = false;
     for (int pass = 1;; ++pass) {
-      if (options_.max_seconds > 0.0 && seconds_since(start_) > options_.max_seconds) {
+      if (!checking && options_.max_seconds > 0.0 && seconds_since(start_) > options_.max_seconds) {
         a.timed_out = true;
         a.message = "time limit of " + fmt(options_.max_seconds) + " s reached in pass " +
                     std::to_string(pass);
         return a;
       }
+      checking = false;
       PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
                          loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
                          force_floor(options_.tolerance) * fallback_force()};
@@ -324,6 +328,7 @@ class IncrementSolver {
         const ParticleState state_before = state;
         if (consistent(bed, container, Vpl_committed, state)) {
           acceleration = StaggerAcceleration();
+          checking = true;
           continue;
         }
         newton_failed_from = r.residual_ratio;

@@ -37,8 +37,9 @@ struct LoadSteppingOptions {
   double stagger_tol = 1e-6;           ///< largest relative change of P̄ and R in the last pass
   int max_passes = 50;                 ///< stagger passes before an increment counts as failed
   int max_cutbacks = 5;                ///< halvings of a failing increment before stopping
-  /// Wall-time bound of the compaction, s (0: none). Checked before every pass; when it is
-  /// exceeded the run stops at once (no cut-back) in the state of its last reported increment.
+  /// Wall-time bound of the compaction, s (0: none). Checked before every pass but the one
+  /// that checks a converged consistent Newton solve; when it is exceeded the run stops at
+  /// once (no cut-back) in the state of its last reported increment.
   double max_seconds = 0.0;
   /// The skin of the minimisers' Verlet list, in units of the mean initial radius (0: a
   /// neighbour grid per evaluation); neighbor_list.h.
