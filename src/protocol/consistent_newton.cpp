@@ -27,8 +27,6 @@ double since(Clock::time_point t0) {
 constexpr int kMaxHalvings = 12;
 // Sufficient decrease of ‖F‖ (Armijo on the merit ‖F‖, Dennis & Schnabel §6.3).
 constexpr double kArmijo = 1e-4;
-// First shift of the factorisation, relative to the mean diagonal (as Newton's).
-constexpr double kShiftStart = 1e-8;
 
 // F at positions x, in units of H̄·length² per particle component, with its state.
 class ConsistentForces {
@@ -129,7 +127,7 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
     double shift = 0.0;
     const auto t0 = Clock::now();
     const bool factorised = forces.stiffness(bed.x, state, K) &&
-                            cholesky.factorize(K, kShiftStart * mean_abs_diagonal(K), shift);
+                            cholesky.factorize(K, first_shift(K), shift);
     summary.seconds_factorization += since(t0);
     if (!factorised) {
       summary.message = "the frozen Hessian could not be factorised";

@@ -14,8 +14,6 @@ using detail::str;
 
 // Backtracking halvings before a step counts as failed: 2^-30 of a step is below roundoff.
 constexpr int kMaxHalvings = 30;
-// First shift relative to the mean diagonal of H.
-constexpr double kShiftStart = 1e-8;
 // Energy changes within this fraction of |E| are roundoff: near the solution a Newton step
 // lowers Π by ~|g|²/k, far below the digits of Π. There a step is accepted when it lowers the
 // residual ratio instead.
@@ -75,7 +73,7 @@ MinimizerSummary NewtonMinimizer::minimize(Objective& objective, Eigen::VectorXd
     H = with_isolated_diagonal(H);
     double shift = 0.0;
     const auto t0 = std::chrono::steady_clock::now();
-    const bool factorised = cholesky.factorize(H, kShiftStart * mean_abs_diagonal(H), shift);
+    const bool factorised = cholesky.factorize(H, first_shift(H), shift);
     Eigen::VectorXd p = factorised ? Eigen::VectorXd(cholesky.solve(-g)) : Eigen::VectorXd();
     out.factorization_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -65,9 +65,9 @@ Eigen::SparseMatrix<double> with_isolated_diagonal(const Eigen::SparseMatrix<dou
   return H + D;
 }
 
-double mean_abs_diagonal(const Eigen::SparseMatrix<double>& H) {
+double first_shift(const Eigen::SparseMatrix<double>& H) {
   const double s = H.diagonal().cwiseAbs().sum();
-  return H.rows() > 0 && s > 0.0 ? s / static_cast<double>(H.rows()) : 1.0;
+  return kFirstShift * (H.rows() > 0 && s > 0.0 ? s / static_cast<double>(H.rows()) : 1.0);
 }
 
 }  // namespace ets

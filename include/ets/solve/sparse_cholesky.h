@@ -45,7 +45,9 @@ class SparseCholesky {
 /// contacts), so that they never make a factorisation singular: their step is −g = 0.
 Eigen::SparseMatrix<double> with_isolated_diagonal(const Eigen::SparseMatrix<double>& H);
 
-/// The mean |H_ii| (1 for an empty or zero diagonal): the scale of a first shift.
-double mean_abs_diagonal(const Eigen::SparseMatrix<double>& H);
+/// The `first_shift` for factorize(): kFirstShift times the mean |H_ii| (times 1 for an empty
+/// or zero diagonal), a shift far below any stiffness of H.
+double first_shift(const Eigen::SparseMatrix<double>& H);
+inline constexpr double kFirstShift = 1e-8;
 
 }  // namespace ets
