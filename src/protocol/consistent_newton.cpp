@@ -1,9 +1,8 @@
 #include "ets/protocol/consistent_newton.h"
 
-#include <algorithm>
 #include <cassert>
 #include <chrono>
-#include <cmath>
+#include <limits>
 #include <ostream>
 
 #include <Eigen/Core>
@@ -11,7 +10,6 @@
 #include "ets/mechanics/potential.h"
 #include "ets/mechanics/stiffness.h"
 #include "ets/protocol/state_update.h"
-#include "ets/solve/gmres.h"
 #include "ets/solve/sparse_cholesky.h"
 
 namespace ets {
@@ -22,28 +20,61 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Halvings of a Newton step before the line search gives up: 2^-12 of a step that was at most
-// max_step is below the differences' reach.
-constexpr int kMaxHalvings = 12;
-// Sufficient decrease of ‖F‖ (Armijo on the merit ‖F‖, Dennis & Schnabel §6.3).
-constexpr double kArmijo = 1e-4;
-
-// F at positions x, in units of H̄·length² per particle component, with its state.
+// F(z) = f(x; S(x)) with x = length·z, in units of H̄·length² per component. Keeps S of the
+// last checked point (the current one) for the R guesses of the next updates and for the
+// preconditioner.
 class ConsistentForces {
  public:
   ConsistentForces(const Bed& bed, const Container& c, const Material& m,
-                   const std::vector<double>& Vpl, double length, double floor,
-                   ConsistentNewtonSummary& summary)
+                   const std::vector<double>& Vpl, const ParticleState& start, double length,
+                   double floor, double target, ConsistentNewtonSummary& summary)
       : bed_(bed), container_(c), material_(m), Vpl_(Vpl), length_(length),
-        scale_(m.hardness * length * length), floor_(floor), summary_(summary) {}
+        scale_(m.hardness * length * length), floor_(floor), target_(target),
+        current_(start), trial_(start), summary_(summary) {}
 
-  /// false when a centre leaves the container, a cell is empty or the potential is invalid.
-  bool evaluate(const std::vector<Vec3>& x, ParticleState& state, Eigen::VectorXd& F,
+  NewtonKrylovProblem problem() {
+    NewtonKrylovProblem p;
+    p.residual = [this](const Eigen::VectorXd& z, Eigen::VectorXd& F) {
+      trial_ = current_;
+      return evaluate(z, trial_, F, trial_rr_);
+    };
+    p.check = [this](const Eigen::VectorXd&, const Eigen::VectorXd&) {
+      current_ = trial_;
+      rr_ = trial_rr_;
+      summary_.history.push_back(rr_);
+      return rr_ <= target_;
+    };
+    p.prepare = [this](const Eigen::VectorXd& z) { return factorise(z); };
+    p.precondition = [this](const Eigen::VectorXd& v) {
+      const auto t0 = Clock::now();
+      Eigen::VectorXd y = cholesky_.solve(v);
+      summary_.seconds_factorization += since(t0);
+      return y;
+    };
+    return p;
+  }
+
+  Eigen::VectorXd scaled(const std::vector<Vec3>& x) const {
+    Eigen::VectorXd z(3 * x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) z.segment<3>(3 * i) = x[i] / length_;
+    return z;
+  }
+  std::vector<Vec3> positions(const Eigen::VectorXd& z) const {
+    std::vector<Vec3> x(bed_.x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = length_ * z.segment<3>(3 * i);
+    return x;
+  }
+  const ParticleState& state() const { return current_; }  ///< S of the last checked point
+  double residual_ratio() const { return rr_; }
+
+ private:
+  // false when a centre leaves the container, a cell is empty or the potential is invalid.
+  bool evaluate(const Eigen::VectorXd& z, ParticleState& state, Eigen::VectorXd& F,
                 double& residual_ratio) {
-    for (const Vec3& p : x)
-      if (!container_.contains(p)) return false;
     Bed b = bed_;
-    b.x = x;
+    b.x = positions(z);
+    for (const Vec3& p : b.x)
+      if (!container_.contains(p)) return false;
     const StateUpdateSummary up = update_state(b, container_, material_, Vpl_, state, nullptr);
     ++summary_.state_updates;
     summary_.seconds_tessellation += up.seconds_tessellation;
@@ -52,41 +83,41 @@ class ConsistentForces {
     const auto t0 = Clock::now();
     PotentialData data{&container_, &bed_.R0, &state.R, &state.P, nullptr, nullptr, nullptr,
                        floor_};
-    const PotentialResult r = evaluate_potential(data, x);
+    const PotentialResult r = evaluate_potential(data, b.x);
     summary_.seconds_geometry += since(t0);
     if (!r.valid) return false;
-    F.resize(3 * static_cast<Eigen::Index>(x.size()));
-    for (std::size_t i = 0; i < x.size(); ++i) F.segment<3>(3 * i) = r.force[i] / scale_;
+    F.resize(3 * static_cast<Eigen::Index>(b.x.size()));
+    for (std::size_t i = 0; i < b.x.size(); ++i) F.segment<3>(3 * i) = r.force[i] / scale_;
     residual_ratio = r.residual_ratio;
     return true;
   }
 
-  /// The frozen Hessian at x with the volume feedback of `state`, in the units of F per
-  /// `length`; false where it cannot be formed.
-  bool stiffness(const std::vector<Vec3>& x, const ParticleState& state,
-                 Eigen::SparseMatrix<double>& K) {
+  // The frozen Hessian at the current point with the volume feedback of its state, in the
+  // units of F per unit of z, factorised.
+  bool factorise(const Eigen::VectorXd& z) {
     const auto t0 = Clock::now();
-    PotentialData data{&container_, &bed_.R0, &state.R, &state.P, nullptr, &state.Vt,
-                       &state.feedback, floor_};
+    const std::vector<Vec3> x = positions(z);
+    PotentialData data{&container_, &bed_.R0, &current_.R, &current_.P, nullptr, &current_.Vt,
+                       &current_.feedback, floor_};
     const StiffnessResult k = stiffness_matrix(data, x);
-    summary_.seconds_geometry += since(t0);
-    if (!k.valid) return false;
-    K = with_isolated_diagonal(k.K * (length_ / scale_));
-    return true;
+    bool ok = k.valid;
+    if (ok) {
+      const Eigen::SparseMatrix<double> K = with_isolated_diagonal(k.K * (length_ / scale_));
+      double shift = 0.0;
+      ok = cholesky_.factorize(K, first_shift(K), shift);
+    }
+    summary_.seconds_factorization += since(t0);
+    return ok;
   }
 
-  std::vector<Vec3> moved(const std::vector<Vec3>& x, const Eigen::VectorXd& p, double a) const {
-    std::vector<Vec3> y = x;
-    for (std::size_t i = 0; i < x.size(); ++i) y[i] += (a * length_) * p.segment<3>(3 * i);
-    return y;
-  }
-
- private:
   const Bed& bed_;
   const Container& container_;
   const Material& material_;
   const std::vector<double>& Vpl_;
-  double length_, scale_, floor_;
+  double length_, scale_, floor_, target_;
+  ParticleState current_, trial_;
+  double trial_rr_ = 0.0, rr_ = 0.0;
+  SparseCholesky cholesky_;
   ConsistentNewtonSummary& summary_;
 };
 
@@ -97,106 +128,34 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
                                          const std::vector<double>& Vpl_committed,
                                          ParticleState& state, double length, double force_floor,
                                          const ConsistentNewtonOptions& o) {
-  assert(o.target > 0.0 && o.max_steps >= 1 && o.krylov_vectors >= 1 && o.max_step > 0.0 &&
-         o.difference_step > 0.0 && o.progress_seconds >= 0.0 && length > 0.0);
+  assert(o.target > 0.0 && o.progress_seconds >= 0.0 && length > 0.0);
   const auto start = Clock::now();
   ConsistentNewtonSummary summary;
-  ConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor, summary);
-  Eigen::VectorXd F;
-  double rr = 0.0;
-  if (!forces.evaluate(bed.x, state, F, rr)) {
-    summary.message = "no valid state at the start";
-    return summary;
-  }
-  summary.history.push_back(rr);
-  SparseCholesky cholesky;
-  GmresOptions krylov;
-  krylov.max_iterations = o.krylov_vectors;
-  krylov.tolerance = o.krylov_tolerance;
-  for (;;) {
-    summary.residual_ratio = rr;
-    if (rr <= o.target) {
-      summary.converged = true;
-      return summary;
-    }
-    if (summary.steps >= o.max_steps) {
-      summary.message = std::to_string(o.max_steps) + " Newton steps";
-      return summary;
-    }
-    Eigen::SparseMatrix<double> K;
-    double shift = 0.0;
-    const auto t0 = Clock::now();
-    const bool factorised = forces.stiffness(bed.x, state, K) &&
-                            cholesky.factorize(K, first_shift(K), shift);
-    summary.seconds_factorization += since(t0);
-    if (!factorised) {
-      summary.message = "the frozen Hessian could not be factorised";
-      return summary;
-    }
-    // J·v = −(F(x + εv) − F(x))/ε, ε scaled so that the largest displacement is difference_step.
-    auto apply = [&](const Eigen::VectorXd& v, Eigen::VectorXd& Jv) {
-      const double vmax = v.lpNorm<Eigen::Infinity>();
-      if (!(vmax > 0.0)) {
-        Jv = Eigen::VectorXd::Zero(v.size());
-        return true;
-      }
-      const double eps = o.difference_step / vmax;
-      ParticleState probe = state;
-      Eigen::VectorXd Fp;
-      double unused = 0.0;
-      if (!forces.evaluate(forces.moved(bed.x, v, eps), probe, Fp, unused)) return false;
-      Jv = -(Fp - F) / eps;
-      return true;
-    };
-    auto precondition = [&](const Eigen::VectorXd& v) {
-      const auto t1 = Clock::now();
-      Eigen::VectorXd z = cholesky.solve(v);
-      summary.seconds_factorization += since(t1);
-      return z;
-    };
-    const GmresResult g = gmres(apply, precondition, F, krylov);
-    Eigen::VectorXd p = g.y;
-    const double pmax = p.lpNorm<Eigen::Infinity>();
-    if (!(pmax > 0.0)) {
-      summary.message = "GMRES gave no step";
-      return summary;
-    }
-    // The share of the Newton step taken at α = 1: a capped step predicts only that share
-    // of the decrease, and the sufficient-decrease test must ask for no more.
-    const double share = std::min(1.0, o.max_step / pmax);
-    p *= share;
-    const double norm = F.norm();
-    bool accepted = false;
-    double a = 1.0;
-    for (int h = 0; h <= kMaxHalvings && !accepted; ++h, a *= 0.5) {
-      ParticleState trial = state;
-      Eigen::VectorXd Ft;
-      double rt = 0.0;
-      const std::vector<Vec3> xt = forces.moved(bed.x, p, a);
-      if (forces.evaluate(xt, trial, Ft, rt) && Ft.norm() <= (1.0 - kArmijo * share * a) * norm) {
-        bed.x = xt;
-        state = std::move(trial);
-        F = std::move(Ft);
-        rr = rt;
-        accepted = true;
-      }
-    }
-    if (!accepted) {
-      // `state` is still S(bed.x): the last trial did not replace it.
-      summary.message = "no step lowered |F| (GMRES residual " +
-                        std::to_string(g.relative_residual) + " in " +
-                        std::to_string(g.iterations) + " vectors, Newton step " +
-                        std::to_string(pmax) + " R0)";
-      return summary;
-    }
-    ++summary.steps;
-    summary.history.push_back(rr);
+  ConsistentForces forces(bed, container, material, Vpl_committed, state, length, force_floor,
+                          o.target, summary);
+  NewtonKrylovProblem problem = forces.problem();
+  problem.on_step = [&](int step, int vectors, double krylov_residual) {
     const double elapsed = since(start);
     if (o.progress && elapsed > o.progress_seconds)
-      *o.progress << "ets:   consistent Newton step " << summary.steps << ": residual ratio " << rr
-                  << ", " << g.iterations << " Krylov vectors, " << summary.state_updates
-                  << " state updates, " << static_cast<int>(elapsed) << " s" << std::endl;
+      *o.progress << "ets:   consistent Newton step " << step << ": residual ratio "
+                  << forces.residual_ratio() << ", " << vectors << " Krylov vectors (relative residual "
+                  << krylov_residual << "), " << summary.state_updates << " state updates, "
+                  << static_cast<int>(elapsed) << " s" << std::endl;
+  };
+  Eigen::VectorXd z = forces.scaled(bed.x);
+  const NewtonKrylovResult r = newton_krylov(problem, z, o.newton);
+  summary.steps = r.steps;
+  summary.residual_ratio =
+      summary.history.empty() ? std::numeric_limits<double>::infinity() : summary.history.front();
+  if (!r.converged) {
+    summary.message = r.message;
+    return summary;
   }
+  bed.x = forces.positions(z);
+  state = forces.state();
+  summary.residual_ratio = forces.residual_ratio();
+  summary.converged = true;
+  return summary;
 }
 
 }  // namespace ets

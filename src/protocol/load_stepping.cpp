@@ -322,25 +322,24 @@ class IncrementSolver {
           r.residual_ratio < kNewtonRetry * newton_failed_from) {
         // Converged: bed.x and state = S(bed.x) are the solution, the next pass starts
         // converged there and the update checks §7's test. Not converged: the stagger goes on
-        // from its own state, as if Newton had not run (a stalled Newton leaves the bed at a
-        // contact kink, from which the stagger measured worse than from where it was).
-        const std::vector<Vec3> x_before = bed.x;
-        const ParticleState state_before = state;
-        if (consistent(bed, container, Vpl_committed, state)) {
+        // from its own state, as if Newton had not run (a stalled Newton ends at a contact
+        // kink, from which the stagger measured worse than from where it was).
+        if (consistent(bed, container, Vpl_committed, state, pass)) {
           acceleration = StaggerAcceleration();
           checking = true;
           continue;
         }
         newton_failed_from = r.residual_ratio;
-        bed.x = x_before;
-        state = state_before;
       }
       acceleration.apply(frozen, state);
     }
   }
 
+  // A solve that does not converge is reported on the progress stream (non-convergence is
+  // never silent); the stagger then goes on.
   bool consistent(Bed& bed, const Container& container, const std::vector<double>& Vpl_committed,
-                  ParticleState& state) {
+                  ParticleState& state, int pass) {
+    const auto t0 = Clock::now();
     ConsistentNewtonOptions o;
     o.target = kNewtonMargin * options_.tolerance;
     o.progress = options_.progress;
@@ -356,6 +355,11 @@ class IncrementSolver {
     summary_.seconds_factorization += s.seconds_factorization;
     summary_.tessellations += s.state_updates;
     summary_.cells_exact += s.state_updates * bed.size();
+    if (!s.converged && options_.progress)
+      *options_.progress << "ets:   consistent Newton from residual ratio " << fmt(s.residual_ratio)
+                         << " (pass " << pass << ") did not converge: " << s.message << "; "
+                         << s.steps << " steps, " << s.state_updates << " state updates, "
+                         << fmt(seconds_since(t0)) << " s" << std::endl;
     return s.converged;
   }
 

@@ -7,12 +7,12 @@
 // filling make R a steep function of x, not at all (docs/numerics.md, "Known limit"); Newton on
 // F converges quadratically from close enough (measured: 5e-4 → 1e-9 in 2–4 steps).
 //
-// Each step solves J p = F, J = −∂F/∂x, by GMRES (gmres.h) with J applied by forward
-// differences of F (one state update and one force evaluation per Krylov vector) and the
-// frozen Hessian of the pass with its volume feedback (stiffness.h; the feedback makes the
-// frozen problem respond like the consistent one) factorised by CHOLMOD as the right
-// preconditioner. A backtracking line search on ‖F‖ globalises it; it stops at the first
-// state with residual ratio <= the target, or when a step cannot lower ‖F‖.
+// Inexact Newton–Krylov (newton_krylov.h): GMRES with J·v by forward differences of F (one
+// state update and one force evaluation per Krylov vector) and the frozen Hessian of the pass
+// with its volume feedback (stiffness.h; the feedback makes the frozen problem respond like the
+// consistent one) factorised by CHOLMOD as the right preconditioner; a backtracking line search
+// on ‖F‖ globalises it. It stops at the first state with residual ratio <= the target, or when
+// a step cannot lower ‖F‖.
 #include <ostream>
 #include <string>
 #include <vector>
@@ -20,19 +20,16 @@
 #include "ets/geometry/container.h"
 #include "ets/mechanics/bed.h"
 #include "ets/model/material.h"
+#include "ets/solve/newton_krylov.h"
 
 namespace ets {
 
 struct ConsistentNewtonOptions {
-  double target = 5e-7;          ///< residual ratio to reach (§7), > 0
-  int max_steps = 8;             ///< Newton steps, >= 1
-  int krylov_vectors = 20;       ///< GMRES vectors per step (state updates), >= 1
-  double krylov_tolerance = 1e-3;  ///< GMRES's relative residual, in (0, 1)
-  /// Largest displacement of a centre in one step, in units of `length`: how far the linear
-  /// model of F is trusted (F has kinks where contacts open or close). > 0.
-  double max_step = 0.05;
-  /// Forward-difference step of J·v: the largest displacement, in units of `length`. > 0.
-  double difference_step = 1e-7;
+  double target = 5e-7;  ///< residual ratio to reach (§7), > 0
+  /// z = x / length: the step cap (0.05) and the difference step (1e-7) in units of length.
+  /// The cap is how far the linear model of F is trusted (F has kinks where contacts open or
+  /// close); 8 steps, 20 Krylov vectors to a relative residual of 1e-3.
+  NewtonKrylovOptions newton{8, 20, 1e-3, 0.05, 1e-7, 0};
   /// Once the solve has run longer than progress_seconds, each Newton step writes a line here
   /// (null: none). >= 0.
   std::ostream* progress = nullptr;
@@ -44,14 +41,14 @@ struct ConsistentNewtonSummary {
   std::string message;            ///< why not converged
   int steps = 0;                  ///< accepted Newton steps
   int state_updates = 0;          ///< state updates (CGAL tessellations), all uses
-  double residual_ratio = 0.0;    ///< of the returned state
+  double residual_ratio = 0.0;    ///< of the returned state (the start's when not converged)
   std::vector<double> history;    ///< residual ratio at the start and after every step
   double seconds_tessellation = 0.0, seconds_geometry = 0.0, seconds_factorization = 0.0;
 };
 
 /// From bed.x, solves F(x) = 0. `state` holds a state of the bed (the R guesses of the
-/// updates); on return bed.x is the point with the lowest ‖F‖ found and `state` = S(bed.x),
-/// whether or not it converged. `length` scales positions (R̄0), `force_floor` is
+/// updates). Converged: bed.x is the solution and `state` = S(bed.x); not converged: both are
+/// as they were. `length` scales positions (R̄0), `force_floor` is
 /// PotentialData::force_floor (N). Exact cells at every update (no VolumeCache: the
 /// differences need F to be a function of x alone).
 ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
