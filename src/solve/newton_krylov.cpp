@@ -14,16 +14,13 @@ namespace {
 constexpr int kMaxHalvings = 12;
 // Sufficient decrease of ‖G‖ (Armijo on the merit ‖G‖, Dennis & Schnabel §6.3).
 constexpr double kArmijo = 1e-4;
-// A stall: `stall_steps` steps that did not lower ‖G‖ by this factor.
-constexpr double kStallFactor = 0.5;
 
 }  // namespace
 
 NewtonKrylovResult newton_krylov(const NewtonKrylovProblem& problem, Eigen::VectorXd& z,
                                  const NewtonKrylovOptions& o) {
   assert(o.max_steps >= 1 && o.krylov_vectors >= 1 && o.krylov_tolerance > 0.0 &&
-         o.krylov_tolerance < 1.0 && o.max_step > 0.0 && o.difference_step > 0.0 &&
-         o.stall_steps >= 0);
+         o.krylov_tolerance < 1.0 && o.max_step > 0.0 && o.difference_step > 0.0);
   NewtonKrylovResult out;
   Eigen::VectorXd G;
   ++out.evaluations;
@@ -42,11 +39,6 @@ NewtonKrylovResult newton_krylov(const NewtonKrylovProblem& problem, Eigen::Vect
   for (;;) {
     if (out.steps >= o.max_steps) {
       out.message = std::to_string(o.max_steps) + " Newton steps";
-      return out;
-    }
-    if (o.stall_steps > 0 && out.steps >= o.stall_steps &&
-        out.norms[out.steps] > kStallFactor * out.norms[out.steps - o.stall_steps]) {
-      out.message = "stalled: |G| did not halve in " + std::to_string(o.stall_steps) + " steps";
       return out;
     }
     if (!problem.prepare(z)) {

@@ -115,18 +115,6 @@ TEST_CASE("Newton–Krylov caps its steps and backs off where the residual canno
   CHECK_FALSE(short_run.converged);
   CHECK(short_run.steps == 3);
   CHECK(short_run.message == "3 Newton steps");
-
-  // Steps capped far below the distance to the root: ‖G‖ falls by well under half in 8 steps,
-  // a stall.
-  Cubic f;
-  Eigen::VectorXd y = Eigen::VectorXd::Constant(Cubic::n, 10.0);
-  o.max_steps = 100;
-  o.max_step = 1e-3;
-  o.stall_steps = 8;
-  const NewtonKrylovResult stalled = newton_krylov(f.problem(1e-10), y, o);
-  CHECK_FALSE(stalled.converged);
-  CHECK(stalled.steps == 8);
-  CHECK_THAT(stalled.message, Catch::StartsWith("stalled"));
 }
 
 TEST_CASE("Newton–Krylov checks each accepted point, then prepares there, before evaluating again",

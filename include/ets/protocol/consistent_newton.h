@@ -29,7 +29,7 @@ struct ConsistentNewtonOptions {
   /// z = x / length: the step cap (0.05) and the difference step (1e-7) in units of length.
   /// The cap is how far the linear model of F is trusted (F has kinks where contacts open or
   /// close); 8 steps, 20 Krylov vectors to a relative residual of 1e-3.
-  NewtonKrylovOptions newton{8, 20, 1e-3, 0.05, 1e-7, 0};
+  NewtonKrylovOptions newton{8, 20, 1e-3, 0.05, 1e-7};
   /// Once the solve has run longer than progress_seconds, each Newton step writes a line here
   /// (null: none). >= 0.
   std::ostream* progress = nullptr;

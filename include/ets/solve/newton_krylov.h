@@ -19,8 +19,6 @@ struct NewtonKrylovOptions {
   double max_step = 0.05;
   /// Forward-difference step of J·v: the largest change of a component of z. > 0.
   double difference_step = 1e-7;
-  /// Stop when the last `stall_steps` steps have not halved ‖G‖ (0: never), >= 0.
-  int stall_steps = 0;
 };
 
 /// The system. `residual` evaluates G (false where it cannot: the point is rejected).
@@ -46,7 +44,7 @@ struct NewtonKrylovResult {
 };
 
 /// From z (updated in place to the last accepted point), until `check` says converged, no step
-/// lowers ‖G‖, max_steps, or a stall.
+/// lowers ‖G‖, or max_steps.
 NewtonKrylovResult newton_krylov(const NewtonKrylovProblem& problem, Eigen::VectorXd& z,
                                  const NewtonKrylovOptions& options);
 
