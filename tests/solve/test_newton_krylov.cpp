@@ -57,17 +57,22 @@ struct Cubic {
   }
 };
 
+// From z = 0.5 the Newton steps are below 1: a cap of 1 never acts.
+NewtonKrylovOptions uncapped() {
+  NewtonKrylovOptions o;
+  o.max_steps = 20;
+  o.max_step = 1.0;
+  return o;
+}
+
 }  // namespace
 
 TEST_CASE("Newton–Krylov converges to the root of a cubic system, quadratically at the end",
           "[solve][newton_krylov]") {
   Cubic c;
   Eigen::VectorXd z = Eigen::VectorXd::Constant(Cubic::n, 0.5);
-  NewtonKrylovOptions o;
-  o.max_steps = 20;
-  o.max_step = 1.0;  // no cap from this start
+  NewtonKrylovOptions o = uncapped();
   o.krylov_tolerance = 1e-10;
-  o.difference_step = 1e-7;
   const NewtonKrylovResult r = newton_krylov(c.problem(1e-11), z, o);
   INFO(r.message);
   REQUIRE(r.converged);
@@ -121,10 +126,7 @@ TEST_CASE("Newton–Krylov checks each accepted point, then prepares there, befo
           "[solve][newton_krylov]") {
   Cubic c;
   Eigen::VectorXd z = Eigen::VectorXd::Constant(Cubic::n, 0.5);
-  NewtonKrylovOptions o;
-  o.max_steps = 20;
-  o.max_step = 1.0;
-  const NewtonKrylovResult r = newton_krylov(c.problem(1e-9), z, o);
+  const NewtonKrylovResult r = newton_krylov(c.problem(1e-9), z, uncapped());
   REQUIRE(r.converged);
   const std::vector<std::string>& s = c.calls;
   REQUIRE(s.size() >= 3);
