@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -355,11 +356,14 @@ class IncrementSolver {
     summary_.seconds_factorization += s.seconds_factorization;
     summary_.tessellations += s.state_updates;
     summary_.cells_exact += s.state_updates * bed.size();
-    if (!s.converged && options_.progress)
+    if (!s.converged && options_.progress) {
+      std::ostringstream seconds;
+      seconds << std::fixed << std::setprecision(2) << seconds_since(t0);
       *options_.progress << "ets:   consistent Newton from residual ratio " << fmt(s.residual_ratio)
                          << " (pass " << pass << ") did not converge: " << s.message << "; "
                          << s.steps << " steps, " << s.state_updates << " state updates, "
-                         << fmt(seconds_since(t0)) << " s" << std::endl;
+                         << seconds.str() << " s" << std::endl;
+    }
     return s.converged;
   }
 
