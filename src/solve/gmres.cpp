@@ -45,9 +45,10 @@ GmresResult gmres(const std::function<bool(const Eigen::VectorXd&, Eigen::Vector
       H(i, k) = t;
     }
     const double r = std::hypot(H(k, k), H(k + 1, k));
-    if (r == 0.0) break;  // A maps the new direction to 0: it adds nothing
-    cs[k] = r > 0.0 ? H(k, k) / r : 1.0;
-    sn[k] = r > 0.0 ? H(k + 1, k) / r : 0.0;
+    // A maps the new direction to 0 (or to something not finite): it adds nothing.
+    if (!(r > 0.0)) break;
+    cs[k] = H(k, k) / r;
+    sn[k] = H(k + 1, k) / r;
     H(k, k) = r;
     H(k + 1, k) = 0.0;
     g[k + 1] = -sn[k] * g[k];
