@@ -142,7 +142,7 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
   EquilibriumObjective objective(data, bed.x, mean_R0, mean_weight, 0.0, o.neighbor_skin * mean_R0);
   Eigen::VectorXd u = objective.to_scaled(bed.x);
   summary.settle = minimize_showing_progress(
-      minimizer, objective, u, o.progress,
+      minimizer, objective, u, minimizer.tolerance(), o.progress,
       [&] { return "ets: settling " + std::to_string(bed.size()) + " granules"; }, kSettleProgressSeconds);
   bed.x = objective.to_positions(u);
 

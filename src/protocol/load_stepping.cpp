@@ -392,7 +392,7 @@ class IncrementSolver {
       Eigen::VectorXd u = objective.to_scaled(bed.x);
       const auto t0 = Clock::now();
       s = minimize_showing_progress(
-          minimizer, objective, u, options_.progress,
+          minimizer, objective, u, minimizer.tolerance(), options_.progress,
           [pass] { return "ets:   pass " + std::to_string(pass); }, kPassProgressSeconds);
       const double wall = seconds_since(t0);
       summary_.seconds_geometry += objective.seconds();

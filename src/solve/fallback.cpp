@@ -11,12 +11,13 @@ FallbackMinimizer::FallbackMinimizer(std::vector<std::unique_ptr<Minimizer>> sta
   assert(!stages_.empty() && stages_.size() == names_.size());
 }
 
-MinimizerSummary FallbackMinimizer::minimize(Objective& objective, Eigen::VectorXd& x) const {
+MinimizerSummary FallbackMinimizer::minimize_to(Objective& objective, Eigen::VectorXd& x,
+                                                double tolerance) const {
   MinimizerSummary total;
   std::string message;
   for (std::size_t k = 0; k < stages_.size(); ++k) {
     const Eigen::VectorXd start = x;
-    const MinimizerSummary s = stages_[k]->minimize(objective, x);
+    const MinimizerSummary s = stages_[k]->minimize_to(objective, x, tolerance);
     if (!x.allFinite()) x = start;
     message += (k ? "; " : "") + names_[k] + ": " + to_string(s.termination) + " (" + s.message + ")";
     const int iterations = total.iterations + s.iterations, evaluations = total.evaluations + s.evaluations;

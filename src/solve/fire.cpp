@@ -51,7 +51,9 @@ FireMinimizer::FireMinimizer(const FireOptions& options) : options_(options) {
   options_.validate();
 }
 
-MinimizerSummary FireMinimizer::minimize(Objective& objective, Eigen::VectorXd& x) const {
+MinimizerSummary FireMinimizer::minimize_to(Objective& objective, Eigen::VectorXd& x,
+                                            double tolerance) const {
+  assert(tolerance > 0.0);
   assert(x.size() == objective.size());
   const FireOptions& o = options_;
   const Eigen::Index n = x.size();
@@ -67,7 +69,7 @@ MinimizerSummary FireMinimizer::minimize(Objective& objective, Eigen::VectorXd& 
     summary.message = "non-finite energy or gradient at the start point";
     return summary;
   }
-  if (current.residual_ratio <= o.tolerance) {
+  if (current.residual_ratio <= tolerance) {
     summary.termination = Termination::Converged;
     summary.message = "residual ratio " + str(current.residual_ratio) + " at the start point";
     return summary;
@@ -132,7 +134,7 @@ MinimizerSummary FireMinimizer::minimize(Objective& objective, Eigen::VectorXd& 
     current = e;
     summary.energy = e.energy;
     summary.residual_ratio = e.residual_ratio;
-    if (e.residual_ratio <= o.tolerance) {
+    if (e.residual_ratio <= tolerance) {
       summary.termination = Termination::Converged;
       summary.message = "residual ratio " + str(e.residual_ratio) + " after " + str(i) + " steps";
       return summary;

@@ -128,10 +128,12 @@ LbfgsMinimizer::LbfgsMinimizer(const LbfgsOptions& options) : options_(options) 
   options_.validate();
 }
 
-MinimizerSummary LbfgsMinimizer::minimize(Objective& objective, Eigen::VectorXd& x) const {
+MinimizerSummary LbfgsMinimizer::minimize_to(Objective& objective, Eigen::VectorXd& x,
+                                             double tolerance) const {
+  assert(tolerance > 0.0);
   assert(x.size() == objective.size());
   const auto n = static_cast<unsigned>(x.size());
-  Run run(objective, options_.tolerance, x.size());
+  Run run(objective, tolerance, x.size());
 
   Termination termination = Termination::Failed;
   std::string message;

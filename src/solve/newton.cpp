@@ -1,6 +1,7 @@
 #include "ets/solve/newton.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 
@@ -39,7 +40,9 @@ NewtonMinimizer::NewtonMinimizer(const NewtonOptions& options) : options_(option
   options_.validate();
 }
 
-MinimizerSummary NewtonMinimizer::minimize(Objective& objective, Eigen::VectorXd& x) const {
+MinimizerSummary NewtonMinimizer::minimize_to(Objective& objective, Eigen::VectorXd& x,
+                                              double tolerance) const {
+  assert(tolerance > 0.0);
   MinimizerSummary out;
   Eigen::VectorXd g(x.size()), g_trial(x.size());
   Evaluation e = objective.evaluate(x, g);
@@ -63,7 +66,7 @@ MinimizerSummary NewtonMinimizer::minimize(Objective& objective, Eigen::VectorXd
   };
   Eigen::SparseMatrix<double> H;
   for (;;) {
-    if (e.residual_ratio <= options_.tolerance)
+    if (e.residual_ratio <= tolerance)
       return finish(Termination::Converged, "residual ratio " + str(e.residual_ratio) + counts());
     if (out.iterations >= options_.max_iterations)
       return finish(Termination::MaxIterations, "iteration limit " + str(options_.max_iterations) +

@@ -213,16 +213,18 @@ class FailingAfter : public Minimizer {
  public:
   FailingAfter(const Minimizer& inner, int healthy, int failed, int again)
       : inner_(inner), healthy_(healthy), failed_(failed), again_(again) {}
-  MinimizerSummary minimize(Objective& objective, Eigen::VectorXd& x) const override {
+  MinimizerSummary minimize_to(Objective& objective, Eigen::VectorXd& x, double tolerance) const override {
     const int call = calls_++;
     const int back = healthy_ + failed_;
-    if (call < healthy_ || (call >= back && call < back + again_)) return inner_.minimize(objective, x);
-  MinimizerSummary s;
+    if (call < healthy_ || (call >= back && call < back + again_))
+      return inner_.minimize_to(objective, x, tolerance);
+    MinimizerSummary s;
     s.termination = Termination::Failed;
     s.message = "made to fail";
     s.residual_ratio = 1.0;
     return s;
   }
+  double tolerance() const override { return inner_.tolerance(); }
 
  private:
   const Minimizer& inner_;

@@ -69,6 +69,21 @@ TEST_CASE("L-BFGS converges on an ill-conditioned quadratic to its minimiser", "
   CHECK(s.evaluations <= tight().max_evaluations);
 }
 
+TEST_CASE("L-BFGS minimize_to stops at the tolerance it is given, minimize at its options'", "[lbfgs]") {
+  ets::test::Quadratic q(30, 1e3);
+  const LbfgsMinimizer lbfgs(tight());
+  Eigen::VectorXd full = Eigen::VectorXd::Zero(30), loose = full, same = full;
+  const auto s_full = lbfgs.minimize(q, full);
+  const auto s_loose = lbfgs.minimize_to(q, loose, 1e-3);
+  const auto s_same = lbfgs.minimize_to(q, same, tight().tolerance);
+  REQUIRE(s_loose.termination == Termination::Converged);
+  CHECK(s_loose.residual_ratio <= 1e-3);
+  CHECK(s_loose.residual_ratio > 1e-8);  // it stopped there, not at the options' 1e-8
+  CHECK(s_loose.evaluations < s_full.evaluations);
+  CHECK(same == full);
+  CHECK(s_same.evaluations == s_full.evaluations);
+}
+
 TEST_CASE("L-BFGS finds the minimum of the Rosenbrock function", "[lbfgs]") {
   for (const Eigen::Index n : {Eigen::Index(2), Eigen::Index(10)}) {
     ets::test::Rosenbrock r(n);

@@ -8,6 +8,7 @@
 
 #include "ets/error.h"
 #include "ets/mechanics/equilibrium_objective.h"
+#include "ets/solve/make_minimizer.h"
 #include "ets/solve/newton.h"
 #include "ets/solve/sparse_cholesky.h"
 #include "../support/test_objectives.h"
@@ -115,6 +116,24 @@ TEST_CASE("Newton converges quadratically from an indefinite start", "[newton]")
   CHECK(std::abs(x.maxCoeff() - x.minCoeff()) <= 1e-10);
   CHECK(s.message.find("largest shift 0,") == std::string::npos);  // the start needed a shift
   CHECK(s.iterations <= 30);
+}
+
+TEST_CASE("Newton and the auto chain stop at the tolerance minimize_to is given", "[newton]") {
+  const Eigen::VectorXd start = Eigen::VectorXd::LinSpaced(12, 0.05, 0.3);
+  for (const ets::Method method : {ets::Method::Newton, ets::Method::Auto}) {
+    const auto minimizer = ets::make_minimizer(method, 1e-12, 1000);
+    DoubleWell f(12, 0.5, false);
+    Eigen::VectorXd full = start, loose = start;
+    const auto s_full = minimizer->minimize(f, full);
+    const auto s_loose = minimizer->minimize_to(f, loose, 1e-2);
+    INFO(s_loose.message);
+    REQUIRE(s_full.termination == Termination::Converged);
+    REQUIRE(s_loose.termination == Termination::Converged);
+    CHECK(minimizer->tolerance() == 1e-12);
+    CHECK(s_loose.residual_ratio <= 1e-2);
+    CHECK(s_loose.iterations < s_full.iterations);
+    CHECK(s_loose.fallbacks == 0);  // the chain's Newton stage reached it
+  }
 }
 
 TEST_CASE("a variable without Hessian entries never makes Newton singular", "[newton]") {

@@ -58,11 +58,11 @@ TEST_CASE("progress objective: same values, a line per interval", "[solve][progr
     };
     Eigen::VectorXd xa = x0, xb = x0;
     const ets::MinimizerSummary sa =
-        ets::minimize_showing_progress(ets::LbfgsMinimizer(o), plain, xa, nullptr, label, 0.0);
+        ets::minimize_showing_progress(ets::LbfgsMinimizer(o), plain, xa, o.tolerance, nullptr, label, 0.0);
     CHECK(labels == 0);
     std::ostringstream out;
     const ets::MinimizerSummary sb =
-        ets::minimize_showing_progress(ets::LbfgsMinimizer(o), inner, xb, &out, label, 0.0);
+        ets::minimize_showing_progress(ets::LbfgsMinimizer(o), inner, xb, o.tolerance, &out, label, 0.0);
     CHECK(labels == 1);
     CHECK(sa.evaluations == sb.evaluations);
     CHECK(xa == xb);

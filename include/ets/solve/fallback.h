@@ -15,7 +15,10 @@ class FallbackMinimizer : public Minimizer {
   FallbackMinimizer(std::vector<std::unique_ptr<Minimizer>> stages, std::vector<std::string> names);
   /// The summary of the last stage run, with the counts of all stages, `fallbacks` = stages
   /// run after the first, and a message that names each stage and how it ended.
-  MinimizerSummary minimize(Objective& objective, Eigen::VectorXd& x) const override;
+  MinimizerSummary minimize_to(Objective& objective, Eigen::VectorXd& x,
+                               double tolerance) const override;
+  /// The first stage's (make_minimizer gives every stage the same).
+  double tolerance() const override { return stages_.front()->tolerance(); }
 
  private:
   std::vector<std::unique_ptr<Minimizer>> stages_;

@@ -67,7 +67,9 @@ class FireMinimizer : public Minimizer {
  public:
   /// Validates the options (throws InputError).
   explicit FireMinimizer(const FireOptions& options = {});
-  MinimizerSummary minimize(Objective& objective, Eigen::VectorXd& x) const override;
+  MinimizerSummary minimize_to(Objective& objective, Eigen::VectorXd& x,
+                               double tolerance) const override;
+  double tolerance() const override { return options_.tolerance; }
   const FireOptions& options() const { return options_; }
 
  private:

@@ -40,7 +40,9 @@ class LbfgsMinimizer : public Minimizer {
  public:
   /// Validates the options (throws InputError).
   explicit LbfgsMinimizer(const LbfgsOptions& options = {});
-  MinimizerSummary minimize(Objective& objective, Eigen::VectorXd& x) const override;
+  MinimizerSummary minimize_to(Objective& objective, Eigen::VectorXd& x,
+                               double tolerance) const override;
+  double tolerance() const override { return options_.tolerance; }
   const LbfgsOptions& options() const { return options_; }
 
  private:

@@ -58,9 +58,17 @@ struct MinimizerSummary {
 class Minimizer {
  public:
   virtual ~Minimizer() = default;
-  /// Minimises from x (in/out). On return x is the best point found (the converged one when
-  /// the summary says Converged) and the summary describes it.
-  virtual MinimizerSummary minimize(Objective& objective, Eigen::VectorXd& x) const = 0;
+  /// Minimises from x (in/out) until the residual ratio is <= `tolerance` (> 0). On return x
+  /// is the best point found (the converged one when the summary says Converged) and the
+  /// summary describes it.
+  virtual MinimizerSummary minimize_to(Objective& objective, Eigen::VectorXd& x,
+                                       double tolerance) const = 0;
+  /// The tolerance of the minimiser's options.
+  virtual double tolerance() const = 0;
+  /// minimize_to the tolerance of the options.
+  MinimizerSummary minimize(Objective& objective, Eigen::VectorXd& x) const {
+    return minimize_to(objective, x, tolerance());
+  }
 };
 
 }  // namespace ets

@@ -33,7 +33,9 @@ struct NewtonOptions {
 class NewtonMinimizer : public Minimizer {
  public:
   explicit NewtonMinimizer(const NewtonOptions& options = {});
-  MinimizerSummary minimize(Objective& objective, Eigen::VectorXd& x) const override;
+  MinimizerSummary minimize_to(Objective& objective, Eigen::VectorXd& x,
+                               double tolerance) const override;
+  double tolerance() const override { return options_.tolerance; }
 
  private:
   NewtonOptions options_;

@@ -35,15 +35,15 @@ class ProgressObjective : public Objective {
   int evaluations_ = 0, lines_ = 0;
 };
 
-/// minimizer.minimize(objective, x), through a ProgressObjective on `progress` when that is not
-/// null (the label built only then).
+/// minimizer.minimize_to(objective, x, tolerance), through a ProgressObjective on `progress`
+/// when that is not null (the label built only then).
 template <class Label>
 MinimizerSummary minimize_showing_progress(const Minimizer& minimizer, Objective& objective,
-                                           Eigen::VectorXd& x, std::ostream* progress,
-                                           Label label, double interval) {
-  if (!progress) return minimizer.minimize(objective, x);
+                                           Eigen::VectorXd& x, double tolerance,
+                                           std::ostream* progress, Label label, double interval) {
+  if (!progress) return minimizer.minimize_to(objective, x, tolerance);
   ProgressObjective shown(objective, *progress, label(), interval);
-  return minimizer.minimize(shown, x);
+  return minimizer.minimize_to(shown, x, tolerance);
 }
 
 }  // namespace ets
