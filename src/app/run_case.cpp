@@ -98,6 +98,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   options.cap_fast_path = spec.solver.cap_fast_path;
   options.linearised_volumes = spec.solver.linearised_volumes;
   options.consistent_newton = spec.solver.consistent_newton;
+  options.pass_forcing = spec.solver.pass_forcing;
   options.initial_Vpl = initial.Vpl;
   options.progress = &progress;
   options.extrapolate = spec.solver.method == Method::Newton || spec.solver.method == Method::Auto;

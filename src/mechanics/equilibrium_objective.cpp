@@ -25,20 +25,22 @@ constexpr double kPunchStep = 1e-6;
 EquilibriumObjective::EquilibriumObjective(const PotentialData& data,
                                            const std::vector<Vec3>& x0, double length,
                                            double fallback_force, double punch_force,
-                                           double neighbor_skin)
+                                           NeighborList* neighbors)
     : data_(data), container_(*data.container), n_(static_cast<int>(data.R->size())),
-      length_(length), punch_force_(punch_force), z_start_(data.container->hi.z()) {
-  assert(length > 0.0 && fallback_force > 0.0 && punch_force >= 0.0 && neighbor_skin >= 0.0);
+      length_(length), punch_force_(punch_force), z_start_(data.container->hi.z()),
+      list_(neighbors) {
+  assert(length > 0.0 && fallback_force > 0.0 && punch_force >= 0.0);
   data_.container = &container_;
   const auto start = std::chrono::steady_clock::now();
-  if (neighbor_skin > 0.0) {
-    list_.emplace(neighbor_skin);
+  if (list_) {
+    builds_before_ = list_->builds();
     cutoff_ = interaction_cutoffs(*data.R0, *data.R);
     list_->update(x0, cutoff_);
-    data_.neighbors = &*list_;
+    data_.neighbors = list_;
   }
   const PotentialResult r = evaluate_potential(data_, x0);
   force_scale_ = r.valid && r.mean_force > 0.0 ? r.mean_force : fallback_force;
+  start_residual_ratio_ = r.valid ? residual_ratio(r) : std::numeric_limits<double>::infinity();
   ++evaluations_;
   seconds_ += since(start);
 }
@@ -68,6 +70,13 @@ void EquilibriumObjective::set_positions(const Eigen::VectorXd& u) {
   if (list_) list_->update(x_, cutoff_);
 }
 
+double EquilibriumObjective::residual_ratio(const PotentialResult& r) const {
+  if (!(punch_force_ > 0.0)) return r.residual_ratio;
+  const double imbalance = punch_force_ - r.wall_force[static_cast<int>(Wall::Top)];
+  const double reference = std::max(r.mean_force, data_.force_floor);
+  return reference > 0.0 ? std::max(r.residual_ratio, std::abs(imbalance) / reference) : r.residual_ratio;
+}
+
 PotentialResult EquilibriumObjective::evaluate_at(const Eigen::VectorXd& u) {
   set_positions(u);
   if (punch_force_ > 0.0) container_.hi.z() = u[3 * n_] * length_;
@@ -86,15 +95,12 @@ Evaluation EquilibriumObjective::evaluate(const Eigen::VectorXd& u, Eigen::Vecto
   } else {
     for (int i = 0; i < n_; ++i) gradient.segment<3>(3 * i) = -r.force[i] / force_scale_;
     e.energy = r.energy / (force_scale_ * length_);
-    e.residual_ratio = r.residual_ratio;
+    e.residual_ratio = residual_ratio(r);
     if (punch_force_ > 0.0) {
       // The constant −F·z_start keeps the added term as small as the punch's travel.
       const double z = container_.hi.z();
-      const double imbalance = punch_force_ - r.wall_force[static_cast<int>(Wall::Top)];
-      gradient[3 * n_] = imbalance / force_scale_;
+      gradient[3 * n_] = (punch_force_ - r.wall_force[static_cast<int>(Wall::Top)]) / force_scale_;
       e.energy += punch_force_ * (z - z_start_) / (force_scale_ * length_);
-      const double reference = std::max(r.mean_force, data_.force_floor);
-      if (reference > 0.0) e.residual_ratio = std::max(e.residual_ratio, std::abs(imbalance) / reference);
     }
   }
   ++evaluations_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -139,7 +140,10 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
     weight[i] = Vec3(0, 0, -mean_weight * std::pow(bed.R0[i] / mean_R0, 3));
   }
   const PotentialData data{&open, &bed.R0, &R, &P, &weight};
-  EquilibriumObjective objective(data, bed.x, mean_R0, mean_weight, 0.0, o.neighbor_skin * mean_R0);
+  std::optional<NeighborList> neighbors;
+  if (o.neighbor_skin > 0.0) neighbors.emplace(o.neighbor_skin * mean_R0);
+  EquilibriumObjective objective(data, bed.x, mean_R0, mean_weight, 0.0,
+                                 neighbors ? &*neighbors : nullptr);
   Eigen::VectorXd u = objective.to_scaled(bed.x);
   summary.settle = minimize_showing_progress(
       minimizer, objective, u, minimizer.tolerance(), o.progress,

@@ -235,6 +235,10 @@ class IncrementSolver {
       return a;
     }
     StaggerAcceleration acceleration;
+    // One Verlet list for the passes of the attempt: between passes only the radii change.
+    std::optional<NeighborList> neighbors;
+    if (options_.neighbor_skin > 0.0) neighbors.emplace(options_.neighbor_skin * totals_.mean_R0);
+    NeighborList* const list = neighbors ? &*neighbors : nullptr;
     double best_change = std::numeric_limits<double>::infinity();
     int best_pass = 0;
     // The residual ratio a consistent Newton solve last started from without converging.
@@ -254,11 +258,13 @@ class IncrementSolver {
                          loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
                          force_floor(options_.tolerance) * fallback_force()};
       data.cap_fast_path = options_.cap_fast_path;
-      MinimizerSummary s = minimise(minimizer_, data, bed, container, punch_force, pass, a.row);
+      double pass_tolerance = 0.0;  // set from the start of the pass (pass_forcing)
+      MinimizerSummary s =
+          minimise(minimizer_, data, bed, container, punch_force, pass, a.row, pass_tolerance, list);
       // L-BFGS compares energies, which run out of digits near a residual of 1e-7..1e-6 on
       // large dense beds; FIRE uses forces only and finishes such a pass from where it stopped.
       if (!s.converged() && polish_ && std::isfinite(s.residual_ratio)) {
-        s = minimise(*polish_, data, bed, container, punch_force, pass, a.row);
+        s = minimise(*polish_, data, bed, container, punch_force, pass, a.row, pass_tolerance, list);
         ++summary_.polished_passes;
       }
       a.row.passes = pass;
@@ -383,16 +389,22 @@ class IncrementSolver {
   // lowest-energy point, with the force scale of that point: contacts that formed during the
   // pass may carry forces far from the scale of its start (NLopt's fixed gradient test then
   // ends the run early), and a fresh L-BFGS memory can get past a failed line search.
+  // `tolerance`: the pass's; 0 on its first minimisation, which sets it from its start.
+  // `neighbors`: the attempt's Verlet list (null: none).
   MinimizerSummary minimise(const Minimizer& minimizer, const PotentialData& data, Bed& bed,
-                            Container& container, double punch_force, int pass, CurveRow& counts) {
+                            Container& container, double punch_force, int pass, CurveRow& counts,
+                            double& tolerance, NeighborList* neighbors) {
     MinimizerSummary s;
     for (int restart = 0; restart <= kMaxRestarts; ++restart) {
       EquilibriumObjective objective(data, bed.x, totals_.mean_R0, fallback_force(), punch_force,
-                                     options_.neighbor_skin * totals_.mean_R0);
+                                     neighbors);
+      if (tolerance == 0.0)
+        tolerance = std::max(minimizer.tolerance(),
+                             options_.pass_forcing * std::min(1.0, objective.start_residual_ratio()));
       Eigen::VectorXd u = objective.to_scaled(bed.x);
       const auto t0 = Clock::now();
       s = minimize_showing_progress(
-          minimizer, objective, u, minimizer.tolerance(), options_.progress,
+          minimizer, objective, u, tolerance, options_.progress,
           [pass] { return "ets:   pass " + std::to_string(pass); }, kPassProgressSeconds);
       const double wall = seconds_since(t0);
       summary_.seconds_geometry += objective.seconds();
@@ -510,6 +522,8 @@ void LoadSteppingOptions::validate() const {
     bad("solver", "solver.neighbor_skin", neighbor_skin, "must be in [0, 1] (0: no Verlet list)");
   if (!(consistent_newton >= 0.0 && consistent_newton < 1.0))
     bad("solver", "solver.consistent_newton", consistent_newton, "must be in [0, 1) (0: off)");
+  if (!(pass_forcing >= 0.0 && pass_forcing < 1.0))
+    bad("solver", "solver.pass_forcing", pass_forcing, "must be in [0, 1) (0: exact passes)");
 }
 
 CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,

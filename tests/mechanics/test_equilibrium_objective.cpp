@@ -1,5 +1,6 @@
 // The scaled objective under force control: the punch is a variable whose gradient is
-// F_target − F_top, and the Hessian's punch row and column match differences of the gradient.
+// F_target − F_top, and the Hessian's punch row and column match differences of the gradient;
+// the residual ratio of its start.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -52,6 +53,9 @@ TEST_CASE("force control: the punch variable balances F_target against the top f
   const Evaluation e = f.evaluate(u, g);
   CHECK(g[g.size() - 1] * r.mean_force == Approx(target - F_top).epsilon(1e-12));
   CHECK(e.residual_ratio >= 0.7 * F_top / r.mean_force);  // the imbalance counts as a force
+  CHECK(f.start_residual_ratio() == e.residual_ratio);    // the constructor's, at the same x
+  EquilibriumObjective displacement(data, s.bed.x, 1.0, 1.0);
+  CHECK(displacement.start_residual_ratio() == r.residual_ratio);
   check_objective(f, u);
 }
 

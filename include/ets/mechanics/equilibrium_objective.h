@@ -7,7 +7,6 @@
 // Force control (ets-model.md §6): the upper punch z = Ztop is one more variable, and
 // F_target·Ztop is added to Π, so that ∂/∂Ztop = F_target − F_top vanishes where the punch
 // force balances the target. No servo: punch and particles are minimised together.
-#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -23,13 +22,14 @@ class EquilibriumObjective : public Objective {
   /// `fallback_force` (N, > 0) when x0 carries no force; this costs one evaluation.
   /// `punch_force` (N): 0 for displacement control, else the target F_target > 0 of a
   /// force-controlled upper punch, which starts at data.container->hi.z.
-  /// `neighbor_skin` (m) > 0: the contacts come from a Verlet list with this skin, rebuilt only
-  /// when the particles have moved far enough (neighbor_list.h); 0: a neighbour grid per
+  /// `neighbors`: a Verlet list (the caller's, so that it outlives one objective: the passes
+  /// of an increment share it) from which the contacts come, rebuilt only when the particles
+  /// have moved or the cutoffs grown far enough (neighbor_list.h); null: a neighbour grid per
   /// evaluation.
   EquilibriumObjective(const PotentialData& data, const std::vector<Vec3>& x0, double length,
                        double fallback_force, double punch_force = 0.0,
-                       double neighbor_skin = 0.0);
-  // data_ points into this object (its container and Verlet list): not copyable.
+                       NeighborList* neighbors = nullptr);
+  // data_ points into this object (its container): not copyable.
   EquilibriumObjective(const EquilibriumObjective&) = delete;
   EquilibriumObjective& operator=(const EquilibriumObjective&) = delete;
 
@@ -47,25 +47,31 @@ class EquilibriumObjective : public Objective {
   /// The container with the punch of u (force control) or as given.
   Container container_at(const Eigen::VectorXd& u) const;
 
+  /// The residual ratio at x0 (as evaluate() reports it), from the constructor's evaluation;
+  /// infinite when x0 is invalid.
+  double start_residual_ratio() const { return start_residual_ratio_; }
   int evaluations() const { return evaluations_; }
   int hessians() const { return hessians_; }
-  /// Builds of the Verlet list (0 without one).
-  int neighbor_builds() const { return list_ ? list_->builds() : 0; }
+  /// Builds of the Verlet list by this objective (0 without one).
+  int neighbor_builds() const { return list_ ? list_->builds() - builds_before_ : 0; }
   double seconds() const { return seconds_; }  ///< wall time spent in evaluate() and hessian()
 
  private:
   PotentialResult evaluate_at(const Eigen::VectorXd& u);
+  /// evaluate()'s residual ratio of a valid result at the current punch.
+  double residual_ratio(const PotentialResult& r) const;
   /// x_ from u, and the Verlet list made valid for it.
   void set_positions(const Eigen::VectorXd& u);
 
   PotentialData data_;
   Container container_;  // data_.container points here; its top moves with u under force control
   int n_;
-  double length_, force_scale_, punch_force_, z_start_;
+  double length_, force_scale_, punch_force_, z_start_, start_residual_ratio_;
   int evaluations_ = 0, hessians_ = 0;
   double seconds_ = 0.0;
   std::vector<Vec3> x_;
-  std::optional<NeighborList> list_;
+  NeighborList* list_;
+  int builds_before_ = 0;       // list_'s builds before this objective
   std::vector<double> cutoff_;  // the interaction cutoffs of the frozen radii (list_ only)
 };
 

@@ -53,6 +53,12 @@ struct LoadSteppingOptions {
   /// finishes the increment; the stagger's next pass and update then check §7's test as
   /// usual. 0: the stagger alone. Valid: [0, 1).
   double consistent_newton = 1e-3;
+  /// Inexact stagger passes: a pass is minimised to a residual ratio of
+  /// max(the minimiser's tolerance, pass_forcing · min(1, the residual ratio it starts from)),
+  /// not to the tolerance, since the state update that follows changes the forces by about as
+  /// much (the forcing term of an inexact Newton method). The increment is still accepted only
+  /// on §7's test of its updated state. 0: every pass to the minimiser's tolerance. Valid: [0, 1).
+  double pass_forcing = 0.01;
   /// The committed plastic volumes to start from, one per particle, m³ (a restart from a
   /// run's particles.csv, InitialBed::Vpl); empty: V0 for every particle. compact() throws
   /// std::invalid_argument when the size is not the bed's.
