@@ -79,7 +79,7 @@ int run_cli(int argc, char** argv) {
   run->add_option("--set", sets, "override a case key: section.key=value (repeatable)");
 
   CLI::App* verify = app.add_subcommand("verify", "recompute a finished run and check its residual");
-  verify->add_option("dir", dir, "the run's output directory")->required();
+  verify->add_option("dir", dir, "the run's output directory (or its final.toml)")->required();
 
   ScanOptions scan;
   CLI::App* scan_cmd = app.add_subcommand("scan", "one compaction per grid point, on one bed, warm-started");

@@ -24,9 +24,12 @@ double rel(double a, double b) {
 
 VerifyReport verify_result(const std::string& dir) {
   namespace fs = std::filesystem;
-  const std::string case_path = (fs::path(dir) / "final.toml").string();
-  if (!fs::exists(case_path))
-    throw InputError(dir, "final.toml", "missing", "a finished run folder holds final.toml");
+  // The run folder, or its final.toml given itself.
+  const bool file = fs::is_regular_file(dir);
+  const std::string case_path = file ? dir : (fs::path(dir) / "final.toml").string();
+  if (!file && !fs::exists(case_path))
+    throw InputError(dir, "final.toml", "missing",
+                     "a finished run folder holds final.toml (or give that file itself)");
   const CaseSpec spec = read_case(case_path);
   const ParticleTable table = read_particles_csv(spec.particles.file);
   if (table.state.size() != table.bed.size())

@@ -88,6 +88,15 @@ TEST_CASE("ets verify passes a finished run, fails an edited one, rejects a malf
     const Verify v = verify(tmp, out);
     INFO("verify of the finished run:\n" << v.log << v.err);
     CHECK(v.rc == 0);
+    // Its final.toml given instead of the folder: the same check.
+    const Verify f = verify(tmp, out + "/final.toml");
+    INFO("verify of its final.toml:\n" << f.log << f.err);
+    CHECK(f.rc == 0);
+    CHECK(f.log.find("passed: equilibrium verified") != std::string::npos);
+    // A folder without a run: the missing file is named.
+    const Verify m = verify(tmp, tmp / "nowhere");
+    CHECK(m.rc == 2);
+    CHECK(m.err.find("final.toml") != std::string::npos);
   }
 
   const std::string particles = out + "/particles.csv";

@@ -22,8 +22,9 @@ struct VerifyReport {
 inline constexpr double kStateReproduction = 1e-9;
 
 /// Reads DIR/final.toml and DIR/particles.csv (positions, R0 and the committed V_pl), rebuilds
-/// the cells (CGAL), P̄, Vt and R, then the forces. Throws InputError on missing or malformed
-/// files.
+/// the cells (CGAL), P̄, Vt and R, then the forces. `dir` may also be the final.toml file itself
+/// (its particles file is then found from it, as always). Throws InputError on missing or
+/// malformed files.
 VerifyReport verify_result(const std::string& dir);
 
 }  // namespace ets
