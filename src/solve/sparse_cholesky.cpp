@@ -8,13 +8,20 @@
 
 namespace ets {
 
+namespace {
+
+// Simplicial LLᵀ below this many variables, supernodal from it, by measurement (Debian's
+// reference BLAS, one thread; docs/numerics.md): on 200 granules (600 variables, a new pattern
+// at most Newton steps) 8 increments of Newton spent 10 s in simplicial factorisations and
+// 46 s in supernodal ones; frozen Hessians of poured die beds just past first contact took
+// 0.19–0.38 s simplicial against 0.22–0.57 s supernodal at 3000 variables, 2.9 against 1.7 s
+// at 6000 and 8.1–8.3 against 4.4–4.7 s at 12 000.
+constexpr Eigen::Index kSupernodalVariables = 4500;
+
+}  // namespace
+
 struct SparseCholesky::Impl {
-  // Simplicial LLᵀ, chosen by measurement over the supernodal factorisation the issue names:
-  // on 200 granules (600 variables, 21k entries, a new pattern at most Newton steps where
-  // the punch meets the loose bed; Debian's reference BLAS), 8 increments of Newton spent 46 s
-  // in supernodal factorisations, 26 s with CHOLMOD's automatic choice and 10 s simplicial
-  // (docs/numerics.md). Beds of 10^4 granules and more are issue 4's to measure.
-  Eigen::CholmodSimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
+  Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
 };
 
 SparseCholesky::SparseCholesky(bool reuse_symbolic)
@@ -30,6 +37,8 @@ bool SparseCholesky::factorize(const Eigen::SparseMatrix<double>& A, double firs
   const std::vector<int> outer(lower.outerIndexPtr(), lower.outerIndexPtr() + lower.outerSize() + 1);
   const std::vector<int> inner(lower.innerIndexPtr(), lower.innerIndexPtr() + lower.nonZeros());
   if (!reuse_symbolic_ || outer != outer_ || inner != inner_) {
+    impl_->llt.setMode(A.rows() >= kSupernodalVariables ? Eigen::CholmodSupernodalLLt
+                                                        : Eigen::CholmodSimplicialLLt);
     impl_->llt.analyzePattern(lower);
     outer_ = outer;
     inner_ = inner;

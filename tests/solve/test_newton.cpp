@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "ets/error.h"
 #include "ets/mechanics/equilibrium_objective.h"
@@ -102,6 +103,38 @@ TEST_CASE("CHOLMOD factorises a shifted indefinite matrix and reuses its analysi
   REQUIRE(c.factorize(sparse(d), 1e-3, shift));
   CHECK(shift == 0.0);
   CHECK(c.symbolic_analyses() == 1);
+}
+
+TEST_CASE("CHOLMOD solves small (simplicial) and large (supernodal) systems alike", "[newton]") {
+  // The 7-point Laplacian of an m×m×m grid plus a shift that makes one eigenvalue negative:
+  // m = 12 gives 1728 variables (simplicial), m = 17 gives 4913 (supernodal).
+  for (const int m : {12, 17}) {
+    const int n = m * m * m;
+    auto id = [m](int i, int j, int k) { return (i * m + j) * m + k; };
+    std::vector<Eigen::Triplet<double>> t;
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j)
+        for (int k = 0; k < m; ++k) {
+          const int r = id(i, j, k);
+          t.emplace_back(r, r, r == 0 ? -1.0 : 6.0);
+          if (i + 1 < m) t.emplace_back(r, id(i + 1, j, k), -1.0), t.emplace_back(id(i + 1, j, k), r, -1.0);
+          if (j + 1 < m) t.emplace_back(r, id(i, j + 1, k), -1.0), t.emplace_back(id(i, j + 1, k), r, -1.0);
+          if (k + 1 < m) t.emplace_back(r, id(i, j, k + 1), -1.0), t.emplace_back(id(i, j, k + 1), r, -1.0);
+        }
+    Eigen::SparseMatrix<double> A(n, n);
+    A.setFromTriplets(t.begin(), t.end());
+    ets::SparseCholesky c;
+    double shift = -1.0;
+    REQUIRE(c.factorize(A, 1e-2, shift));
+    INFO(n << " variables, shift " << shift);
+    CHECK(shift > 0.0);  // the entry −1 made A indefinite
+    const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+    const Eigen::VectorXd y = c.solve(b);
+    Eigen::SparseMatrix<double> I(n, n);
+    I.setIdentity();
+    // Backward stable: a residual at roundoff times the condition of a well-shifted Laplacian.
+    CHECK(((A + shift * I) * y - b).norm() <= 1e-10 * b.norm());
+  }
 }
 
 TEST_CASE("Newton converges quadratically from an indefinite start", "[newton]") {

@@ -1,7 +1,7 @@
 #pragma once
-// Adapter to CHOLMOD (simplicial Cholesky through Eigen's CholmodSupport: see the .cpp for the
-// measurement that chose it over supernodal); the only file that
-// sees cholmod.h. Factorises A + τI for a symmetric A, with the first shift τ of a growing
+// Adapter to CHOLMOD (Cholesky through Eigen's CholmodSupport: simplicial for small systems,
+// supernodal for large ones, by the measurement in the .cpp); the only file that sees
+// cholmod.h. Factorises A + τI for a symmetric A, with the first shift τ of a growing
 // sequence that makes the factorisation succeed, and keeps the symbolic analysis while the
 // sparsity pattern of A does not change.
 #include <memory>
