@@ -181,8 +181,10 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
       }
     report.exponents.push_back(loglog_slope(x, y));
     report.evaluation_exponents.push_back(loglog_slope(x, z));
-    out << "  " << t << (t == 1 ? " thread " : " threads ") << num(report.exponents.back()) << " | "
-        << num(report.evaluation_exponents.back());
+    // NaN: fewer than two bed sizes with a converged increment.
+    auto shown = [](double e) { return std::isnan(e) ? std::string("n/a (needs two N)") : num(e); };
+    out << "  " << t << (t == 1 ? " thread " : " threads ") << shown(report.exponents.back())
+        << " | " << shown(report.evaluation_exponents.back());
   }
   out << "\n";
   return report;
