@@ -12,6 +12,7 @@
 #include "ets/solve/lbfgs.h"
 #include "support/approx.h"
 #include "support/beds.h"
+#include "support/loading.h"
 
 using namespace ets;
 
@@ -35,10 +36,7 @@ struct Lattice {
   CurveRow last;  // the last increment
   Lattice(double D, Stagger stagger, double consistent_newton) {
     bed = test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
-    LoadSteppingOptions o;
-    o.target_solid_fraction = D;
-    o.increments = 8;
-    o.strain_ratio = Vec3(1, 1, 1);
+    LoadSteppingOptions o = test::isotropic_loading(D, 8);
     o.stagger = stagger;
     o.consistent_newton = consistent_newton;
     Last observer;

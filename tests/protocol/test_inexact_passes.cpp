@@ -8,6 +8,7 @@
 #include "ets/solve/lbfgs.h"
 #include "support/approx.h"
 #include "support/beds.h"
+#include "support/loading.h"
 
 using namespace ets;
 
@@ -29,10 +30,7 @@ struct Run {
     Container box;
     Bed bed = test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
     ParticleState state;
-    LoadSteppingOptions o;
-    o.target_solid_fraction = 0.7;
-    o.increments = 8;
-    o.strain_ratio = Vec3(1, 1, 1);
+    LoadSteppingOptions o = test::isotropic_loading(0.7, 8);
     o.pass_forcing = pass_forcing;
     Rows observer;
     summary = compact(bed, box, state, test::demo_material(), LbfgsMinimizer(LbfgsOptions{}), o,

@@ -12,6 +12,7 @@
 #include "ets/solve/newton.h"
 #include "support/approx.h"
 #include "support/beds.h"
+#include "support/loading.h"
 
 using namespace ets;
 
@@ -77,10 +78,7 @@ TEST_CASE("FIRE, L-BFGS and Newton reach the same final state", "[protocol][load
     Container box;
     Bed bed = test::jittered_lattice(2, 1e-3, 0.02, 0.98, 1.02, 7, box);
     ParticleState state;
-    LoadSteppingOptions o;
-    o.target_solid_fraction = 0.8;
-    o.increments = 6;
-    o.strain_ratio = Vec3(1, 1, 1);
+    const LoadSteppingOptions o = test::isotropic_loading(0.8, 6);
     Material mat = test::demo_material();
     mat.porosity = 0.0;
     Rows rows;
@@ -153,10 +151,7 @@ TEST_CASE("adaptive increments grow on easy steps and end exactly at the target"
     for (const CurveRow& r : rows.rows) CHECK(r.residual_ratio <= o.tolerance);
     return rows.rows;
   };
-  LoadSteppingOptions fixed;
-  fixed.target_solid_fraction = 0.8;
-  fixed.increments = 24;
-  fixed.strain_ratio = Vec3(1, 1, 1);
+  LoadSteppingOptions fixed = test::isotropic_loading(0.8, 24);
   LoadSteppingOptions adaptive = fixed;
   adaptive.adaptive = true;
   adaptive.min_step = 1e-3;

@@ -15,6 +15,7 @@
 #include "ets/protocol/state_update.h"
 #include "ets/solve/lbfgs.h"
 #include "support/beds.h"
+#include "support/loading.h"
 
 using namespace ets;
 
@@ -28,10 +29,7 @@ struct Last : IncrementObserver {
 // D/0.75 > 1 from D 0.75: densified), starting from `initial_Vpl` (empty: V0).
 CompactionSummary compact_box(Bed& bed, Container& box, ParticleState& state, double D,
                               int increments, std::vector<double> initial_Vpl) {
-  LoadSteppingOptions o;
-  o.target_solid_fraction = D;
-  o.increments = increments;
-  o.strain_ratio = Vec3(1, 1, 1);
+  LoadSteppingOptions o = test::isotropic_loading(D, increments);
   o.initial_Vpl = std::move(initial_Vpl);
   Last last;
   return compact(bed, box, state, test::demo_material(), LbfgsMinimizer(LbfgsOptions{}), o, last);

@@ -83,21 +83,6 @@ TEST_CASE("FIRE converges on an ill-conditioned quadratic to its minimiser", "[f
   CHECK(s.evaluations > s.iterations);
 }
 
-TEST_CASE("FIRE minimize_to stops at the tolerance it is given, minimize at its options'", "[fire]") {
-  ets::test::Quadratic q(30, 1e3);
-  const FireMinimizer fire(tight());
-  Eigen::VectorXd full = Eigen::VectorXd::Zero(30), loose = full, same = full;
-  const auto s_full = fire.minimize(q, full);
-  const auto s_loose = fire.minimize_to(q, loose, 1e-3);
-  const auto s_same = fire.minimize_to(q, same, tight().tolerance);
-  REQUIRE(s_loose.termination == Termination::Converged);
-  CHECK(s_loose.residual_ratio <= 1e-3);
-  CHECK(s_loose.residual_ratio > 1e-8);  // it stopped there, not at the options' 1e-8
-  CHECK(s_loose.iterations < s_full.iterations);
-  CHECK(same == full);
-  CHECK(s_same.iterations == s_full.iterations);
-}
-
 TEST_CASE("FIRE finds the minimum of the Rosenbrock function", "[fire]") {
   for (const Eigen::Index n : {Eigen::Index(2), Eigen::Index(10)}) {
     ets::test::Rosenbrock r(n);
