@@ -33,6 +33,13 @@ std::string fmt(double v) {
   return s.str();
 }
 
+// The first particle whose centre lies outside the container, or −1.
+int first_outside(const Bed& bed, const Container& container) {
+  for (int i = 0; i < bed.size(); ++i)
+    if (!container.contains(bed.x[i])) return i;
+  return -1;
+}
+
 // The wall positions as a function of the load parameter λ in [0, 1]: the upper punch (or the
 // box walls, by strain_ratio) moves linearly from the initial container to the one at the
 // target solid fraction.
@@ -228,6 +235,14 @@ class IncrementSolver {
   Attempt solve(Bed& bed, Container& container, ParticleState& state,
                 const std::vector<double>& Vpl_committed, bool loaded, double punch_force) {
     Attempt a;
+    // A loose bed is not mapped to the new walls: a step larger than the gap between a wall and
+    // a centre leaves that centre outside, where the potential does not exist.
+    if (const int i = first_outside(bed, container); i >= 0) {
+      a.message = "particle " + std::to_string(i) +
+                  " is outside the container its walls moved to (a step larger than the gap "
+                  "between the wall and its centre)";
+      return a;
+    }
     // The state of the predicted positions: R and P̄ of the new cells, before any pass.
     const StateUpdateSummary first = update(bed, container, Vpl_committed, state);
     if (!first.ok) {
@@ -278,12 +293,11 @@ class IncrementSolver {
                     "), residual ratio " + fmt(s.residual_ratio) + " in pass " + std::to_string(pass);
         return a;
       }
-      for (int i = 0; i < bed.size(); ++i)
-        if (!container.contains(bed.x[i])) {
-          a.message = "particle " + std::to_string(i) + " left the container in pass " +
-                      std::to_string(pass);
-          return a;
-        }
+      if (const int i = first_outside(bed, container); i >= 0) {
+        a.message = "particle " + std::to_string(i) + " left the container in pass " +
+                    std::to_string(pass);
+        return a;
+      }
 
       const ParticleState frozen = state;
       const StateUpdateSummary up = update(bed, container, Vpl_committed, state);

@@ -21,10 +21,14 @@ namespace {
 struct Rows : IncrementObserver {
   std::vector<CurveRow> rows;
   std::vector<int> cutbacks;
+  std::vector<std::string> reasons;
   void on_increment(const CurveRow& r, const Bed&, const ParticleState&, const Container&) override {
     rows.push_back(r);
   }
-  void on_cutback(int, int n, const std::string&) override { cutbacks.push_back(n); }
+  void on_cutback(int, int n, const std::string& reason) override {
+    cutbacks.push_back(n);
+    reasons.push_back(reason);
+  }
 };
 
 // Eight granules in a die of radius 1.6 mm: two layers of four, slightly jittered.
@@ -46,6 +50,26 @@ Bed small_die_bed(Container& die) {
 }
 
 }  // namespace
+
+TEST_CASE("a punch step past the centres of a loose bed is cut back and says why",
+          "[protocol][load_stepping]") {
+  Container die;
+  Bed bed = small_die_bed(die);  // top layer's centres 0.5 mm below the punch
+  const double z_centres = bed.x.back().z();
+  ParticleState state;
+  LoadSteppingOptions o;
+  // One increment to D 0.32 moves the punch from 1.8 to ~1.25 mm, below those centres.
+  o.target_solid_fraction = 0.32;
+  o.increments = 1;
+  Rows rows;
+  const CompactionSummary s =
+      compact(bed, die, state, test::demo_material(), LbfgsMinimizer(LbfgsOptions{}), o, rows);
+  REQUIRE(s.completed);
+  CHECK(die.hi.z() < z_centres);  // the step did pass them
+  REQUIRE(!rows.reasons.empty());
+  CHECK_THAT(rows.reasons.front(), Catch::Contains("is outside the container its walls moved to"));
+  CHECK(rows.rows.back().residual_ratio <= o.tolerance);
+}
 
 TEST_CASE("a small die run converges and the punch forces balance", "[protocol][load_stepping]") {
   Container die;
