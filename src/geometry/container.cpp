@@ -57,4 +57,10 @@ bool Container::contains(const Vec3& x) const {
   return x.x() > lo.x() && x.x() < hi.x() && x.y() > lo.y() && x.y() < hi.y();
 }
 
+int Container::first_outside(const std::vector<Vec3>& x) const {
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (!contains(x[i])) return static_cast<int>(i);
+  return -1;
+}
+
 }  // namespace ets

@@ -73,8 +73,7 @@ class ConsistentForces {
                 double& residual_ratio) {
     Bed b = bed_;
     b.x = positions(z);
-    for (const Vec3& p : b.x)
-      if (!container_.contains(p)) return false;
+    if (container_.first_outside(b.x) >= 0) return false;
     const StateUpdateSummary up = update_state(b, container_, material_, Vpl_, state, nullptr);
     ++summary_.state_updates;
     summary_.seconds_tessellation += up.seconds_tessellation;

@@ -33,13 +33,6 @@ std::string fmt(double v) {
   return s.str();
 }
 
-// The first particle whose centre lies outside the container, or −1.
-int first_outside(const Bed& bed, const Container& container) {
-  for (int i = 0; i < bed.size(); ++i)
-    if (!container.contains(bed.x[i])) return i;
-  return -1;
-}
-
 // The wall positions as a function of the load parameter λ in [0, 1]: the upper punch (or the
 // box walls, by strain_ratio) moves linearly from the initial container to the one at the
 // target solid fraction.
@@ -237,7 +230,7 @@ class IncrementSolver {
     Attempt a;
     // A loose bed is not mapped to the new walls: a step larger than the gap between a wall and
     // a centre leaves that centre outside, where the potential does not exist.
-    if (const int i = first_outside(bed, container); i >= 0) {
+    if (const int i = container.first_outside(bed.x); i >= 0) {
       a.message = "particle " + std::to_string(i) +
                   " is outside the container its walls moved to (a step larger than the gap "
                   "between the wall and its centre)";
@@ -293,7 +286,7 @@ class IncrementSolver {
                     "), residual ratio " + fmt(s.residual_ratio) + " in pass " + std::to_string(pass);
         return a;
       }
-      if (const int i = first_outside(bed, container); i >= 0) {
+      if (const int i = container.first_outside(bed.x); i >= 0) {
         a.message = "particle " + std::to_string(i) + " left the container in pass " +
                     std::to_string(pass);
         return a;
@@ -486,10 +479,8 @@ class Predictor {
     Container c = next;
     if (force) c.hi.z() = next.hi.z() + ratio * (next.hi.z() - z_before_);
     std::vector<Vec3> guess(x.size());
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      guess[i] = x[i] + ratio * (x[i] - x_before_[i]);
-      if (!c.contains(guess[i])) return false;
-    }
+    for (std::size_t i = 0; i < x.size(); ++i) guess[i] = x[i] + ratio * (x[i] - x_before_[i]);
+    if (c.first_outside(guess) >= 0) return false;
     x.swap(guess);
     next = c;
     return true;

@@ -23,8 +23,7 @@ void RecordedPath::on_increment(const CurveRow&, const Bed& bed, const ParticleS
 bool RecordedPath::start(const Container& next, std::vector<Vec3>& x) const {
   for (const State& s : states_) {
     if (s.x.size() != x.size() || !same_walls(s.walls, next)) continue;
-    for (const Vec3& p : s.x)
-      if (!next.contains(p)) return false;
+    if (next.first_outside(s.x) >= 0) return false;
     x = s.x;
     return true;
   }

@@ -37,6 +37,8 @@ struct Container {
 
   /// True when x lies strictly inside.
   bool contains(const Vec3& x) const;
+  /// The index of the first point that does not lie strictly inside, or −1 when all do.
+  int first_outside(const std::vector<Vec3>& x) const;
 };
 
 }  // namespace ets
