@@ -46,7 +46,7 @@ ExplicitBenchReport run_explicit_bench(const ExplicitBenchOptions& o, std::ostre
   }
 
   InitialBed initial = make_initial_bed(spec);
-  report.explicit_run = integrate_explicit(initial.bed, initial.container, spec.material, dyn, &out);
+  report.explicit_run = integrate_explicit(initial.bed, initial.container, spec.material, initial.Vpl, dyn, &out);
   const ExplicitSummary& e = report.explicit_run;
   const double D0 = e.initial_solid_fraction;
   double seconds_to_target = e.seconds;
@@ -55,16 +55,16 @@ ExplicitBenchReport run_explicit_bench(const ExplicitBenchOptions& o, std::ostre
     report.extrapolated = true;
   }
   report.wall_ratio = seconds_to_target / std::max(1e-12, report.quasi_static_seconds);
-  char line[400];
+  char line[512];
   std::snprintf(line, sizeof line,
                 "explicit (velocity Verlet, density %.0f kg/m³, Δt = %.2f·sqrt(m/k_max) = %.3g s at the "
                 "end, damping %.2f of critical, punch %.3g m/s, state every %d steps): %s, D = %.4f, "
                 "%ld steps, %.4g s simulated, %.3g s wall (%.0f %% in state updates), residual ratio "
-                "%.2e, max KE/W %.2e%s\n",
+                "%.2e (%.2e at the start), max KE/W %.2e%s\n",
                 dyn.density, dyn.time_step_factor, e.time_step, dyn.damping_ratio, dyn.punch_speed,
                 dyn.update_every, e.completed ? "reached the target" : e.message.c_str(), e.solid_fraction,
                 e.steps, e.simulated_time, e.seconds, 100.0 * e.seconds_state / std::max(1e-12, e.seconds),
-                e.residual_ratio, e.kinetic_over_work,
+                e.residual_ratio, e.initial_residual_ratio, e.kinetic_over_work,
                 e.kinetic_over_work < 1e-3 ? " (quasi-static: < 1e-3)" : " (NOT quasi-static: >= 1e-3; lower --speed)");
   out << line;
   std::snprintf(line, sizeof line,

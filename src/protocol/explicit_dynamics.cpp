@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <ostream>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "ets/error.h"
@@ -45,18 +47,22 @@ double contact_stiffness(const Material& m, double P, double R, double V, double
 }
 
 ExplicitSummary integrate_explicit(Bed& bed, Container& container, const Material& material,
+                                   const std::vector<double>& initial_Vpl,
                                    const ExplicitOptions& o, std::ostream* progress) {
   o.validate();
   const auto t0 = Clock::now();
   ExplicitSummary s;
   const int n = bed.size();
+  if (!initial_Vpl.empty() && static_cast<int>(initial_Vpl.size()) != n)
+    throw std::invalid_argument("integrate_explicit: " + std::to_string(initial_Vpl.size()) +
+                                " plastic volumes for " + std::to_string(n) + " particles");
   std::vector<double> mass(n), Vs(n), Vpl(n);
   double Vtrue = 0.0, mean_R0 = 0.0;
   for (int i = 0; i < n; ++i) {
     const double V0 = initial_volume(bed.R0[i]);
     mass[i] = o.density * V0;
     Vs[i] = material.pressure_law_solid_volume(V0);
-    Vpl[i] = V0;
+    Vpl[i] = initial_Vpl.empty() ? V0 : initial_Vpl[i];
     Vtrue += material.true_solid_volume(V0);
     mean_R0 += bed.R0[i] / n;
   }
@@ -94,6 +100,7 @@ ExplicitSummary integrate_explicit(Bed& bed, Container& container, const Materia
     return s;
   }
   PotentialResult f = forces();
+  s.initial_residual_ratio = f.residual_ratio;
   std::vector<Vec3> v(n, Vec3::Zero());
   const double z0 = container.hi.z();
   double work = 0.0, next_report = 0.05;

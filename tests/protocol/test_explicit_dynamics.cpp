@@ -1,5 +1,6 @@
 // The explicit-DEM baseline: its time-step stiffness on analytic cases, bad options, and a slow
-// uniaxial compression of the simple-cubic lattice that ends where the quasi-static solver does.
+// uniaxial compression of the simple-cubic lattice that ends where the quasi-static solver does,
+// and a restart from a densified equilibrium that starts in equilibrium only with its history.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -10,6 +11,11 @@
 #include "ets/io/case_file.h"
 #include "ets/model/pressure_law.h"
 #include "ets/protocol/explicit_dynamics.h"
+#include "ets/protocol/load_stepping.h"
+#include "ets/protocol/state_update.h"
+#include "ets/solve/lbfgs.h"
+#include "support/beds.h"
+#include "support/loading.h"
 
 TEST_CASE("explicit: contact stiffness of a cap and of the pressure law", "[explicit]") {
   ets::Material m;
@@ -51,7 +57,7 @@ TEST_CASE("explicit: a slow uniaxial compression of the lattice ends at the quas
   o.target_solid_fraction = 0.56;
   o.punch_speed = 0.02;
   o.update_every = 10;
-  const ets::ExplicitSummary e = ets::integrate_explicit(initial.bed, initial.container, spec.material, o, nullptr);
+  const ets::ExplicitSummary e = ets::integrate_explicit(initial.bed, initial.container, spec.material, {}, o, nullptr);
   INFO("steps " << e.steps << ", KE/W " << e.kinetic_over_work << ", residual " << e.residual_ratio
        << ", P " << e.upper_punch_pressure << " vs " << qs.rows.back().upper_punch_pressure);
   REQUIRE(e.completed);
@@ -59,4 +65,64 @@ TEST_CASE("explicit: a slow uniaxial compression of the lattice ends at the quas
   CHECK(e.solid_fraction == Approx(0.56).epsilon(1e-3));
   CHECK(e.upper_punch_pressure == Approx(qs.rows.back().upper_punch_pressure).epsilon(0.02));
   CHECK(e.residual_ratio > qs.rows.back().residual_ratio);  // what the baseline is measured for
+}
+
+namespace {
+struct Quiet : ets::IncrementObserver {
+  void on_increment(const ets::CurveRow&, const ets::Bed&, const ets::ParticleState&, const ets::Container&) override {}
+};
+}  // namespace
+
+TEST_CASE("explicit: a restart from a densified equilibrium starts in equilibrium with its plastic volumes",
+          "[explicit][restart]") {
+  // A jittered 3×3×3 lattice of the demo's granules compacted in a box to D 0.8 (granule
+  // fraction 1.07: granules densified), then in a box 2.5 % larger to D 0.795 from that history
+  // (as in test_restart.cpp): an equilibrium in which densified granules sit in cells larger
+  // than they are. The explicit run restarted there with the run's V_pl recomputes that state,
+  // so it starts at the quasi-static residual; started from V0 instead, those granules swell
+  // back towards their free volume and the start is far from balance.
+  ets::Container box;
+  ets::Bed bed = ets::test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
+  const ets::Material m = ets::test::demo_material();
+  Quiet quiet;
+  auto compact = [&](ets::Container& c, ets::ParticleState& state, double D, int increments,
+                     std::vector<double> Vpl) {
+    ets::LoadSteppingOptions o = ets::test::isotropic_loading(D, increments);
+    o.initial_Vpl = std::move(Vpl);
+    return ets::compact(bed, c, state, m, ets::LbfgsMinimizer(ets::LbfgsOptions{}), o, quiet);
+  };
+  ets::ParticleState first, second;
+  REQUIRE(compact(box, first, 0.8, 10, {}).completed);
+  ets::Container larger = box;
+  const double f = std::cbrt(0.8 / 0.78);
+  for (int a = 0; a < 3; ++a) {
+    const double mid = 0.5 * (box.lo[a] + box.hi[a]), half = 0.5 * (box.hi[a] - box.lo[a]);
+    larger.lo[a] = mid - f * half;
+    larger.hi[a] = mid + f * half;
+  }
+  const ets::CompactionSummary s = compact(larger, second, 0.795, 1, first.Vpl);
+  REQUIRE(s.completed);
+  int unfilled_densified = 0;
+  for (int i = 0; i < bed.size(); ++i)
+    unfilled_densified += second.Vpl[i] < ets::initial_volume(bed.R0[i]) * (1 - 1e-9) && !second.filled[i];
+  REQUIRE(unfilled_densified > 0);  // the case exercises the history
+
+  ets::ExplicitOptions o;
+  o.target_solid_fraction = 0.7951;  // a few hundred steps: the start is what is tested
+  o.max_seconds = 60.0;
+  auto start_residual = [&](const std::vector<double>& Vpl) {
+    ets::Bed b = bed;
+    ets::Container c = larger;
+    const ets::ExplicitSummary e = ets::integrate_explicit(b, c, m, Vpl, o, nullptr);
+    INFO(e.message);
+    CHECK(e.completed);
+    return e.initial_residual_ratio;
+  };
+  const double kept = start_residual(second.Vpl), lost = start_residual({});
+  INFO("start residual ratio with V_pl " << kept << ", from V0 " << lost << "; " << unfilled_densified
+       << " densified granules unfilled");
+  CHECK(kept <= 1e-6);  // the quasi-static run's tolerance
+  CHECK(lost > 1e-2);
+  CHECK_THROWS_AS(ets::integrate_explicit(bed, larger, m, std::vector<double>(3, 1.0), o, nullptr),
+                  std::invalid_argument);
 }

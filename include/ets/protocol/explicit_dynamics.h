@@ -6,6 +6,7 @@
 // against the quasi-static solver, not to be used.
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "ets/geometry/container.h"
 #include "ets/mechanics/bed.h"
@@ -35,6 +36,9 @@ struct ExplicitSummary {
   double simulated_time = 0.0;     ///< s
   double time_step = 0.0;          ///< the last Δt, s
   double initial_solid_fraction = 0.0;  ///< D0 of the bed
+  /// Residual ratio of the start state: a restart from a converged run starts in equilibrium
+  /// (about that run's residual) only when it is given that run's plastic volumes.
+  double initial_residual_ratio = 0.0;
   double solid_fraction = 0.0;     ///< at the end
   double upper_punch_pressure = 0.0;  ///< at the end, Pa
   double residual_ratio = 0.0;     ///< of the end state (state updated to the final positions)
@@ -48,9 +52,12 @@ struct ExplicitSummary {
 /// displacement sweeps with a disc of radius R_i), N/m.
 double contact_stiffness(const Material& m, double P, double R, double V, double Vs);
 
-/// Integrates `bed` from rest in `container` until the target or the time bound. One progress
-/// line per 5 % of the solid-fraction range goes to `progress` (when not null).
+/// Integrates `bed` from rest in `container` until the target or the time bound, starting from
+/// the plastic volumes `initial_Vpl` (m³; a restart's InitialBed::Vpl), or from V0 when it is
+/// empty. Throws std::invalid_argument when it is neither empty nor one per particle. One
+/// progress line per 5 % of the solid-fraction range goes to `progress` (when not null).
 ExplicitSummary integrate_explicit(Bed& bed, Container& container, const Material& material,
+                                   const std::vector<double>& initial_Vpl,
                                    const ExplicitOptions& options, std::ostream* progress);
 
 }  // namespace ets
