@@ -10,13 +10,13 @@ namespace ets {
 
 namespace {
 
-// Simplicial LLᵀ below this many variables, supernodal from it, by measurement (Debian's
-// reference BLAS, one thread; docs/numerics.md): on 200 granules (600 variables, a new pattern
-// at most Newton steps) 8 increments of Newton spent 10 s in simplicial factorisations and
-// 46 s in supernodal ones; frozen Hessians of poured die beds just past first contact took
-// 0.19–0.38 s simplicial against 0.22–0.57 s supernodal at 3000 variables, 2.9 against 1.7 s
-// at 6000 and 8.1–8.3 against 4.4–4.7 s at 12 000.
-constexpr Eigen::Index kSupernodalVariables = 4500;
+// Simplicial LLᵀ below this many variables, supernodal from it, by measurement (OpenBLAS's
+// single-threaded BLAS, one thread; docs/numerics.md): 200 granules (600 variables, a new
+// pattern at most Newton steps) spent 17.5 s in simplicial factorisations and 26.2 s in
+// supernodal ones over 8 increments of Newton; consistent Newton on loaded die beds spent
+// 0.55–0.68 against 0.43–0.45 s at 1200 variables, 0.84–0.87 against 0.43–0.46 s at 1800 and
+// 3.8–5.0 against 1.0–1.2 s at 3000. (With Debian's reference BLAS the crossing was near 4500.)
+constexpr Eigen::Index kSupernodalVariables = 1200;
 
 }  // namespace
 

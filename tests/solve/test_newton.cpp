@@ -107,8 +107,8 @@ TEST_CASE("CHOLMOD factorises a shifted indefinite matrix and reuses its analysi
 
 TEST_CASE("CHOLMOD solves small (simplicial) and large (supernodal) systems alike", "[newton]") {
   // The 7-point Laplacian of an m×m×m grid plus a shift that makes one eigenvalue negative:
-  // m = 12 gives 1728 variables (simplicial), m = 17 gives 4913 (supernodal).
-  for (const int m : {12, 17}) {
+  // m = 10 gives 1000 variables (simplicial), m = 17 gives 4913 (supernodal).
+  for (const int m : {10, 17}) {
     const int n = m * m * m;
     auto id = [m](int i, int j, int k) { return (i * m + j) * m + k; };
     std::vector<Eigen::Triplet<double>> t;
