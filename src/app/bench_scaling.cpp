@@ -39,6 +39,23 @@ double peak_rss_mb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
+// The wall time of each converged increment and whether the bed carried load at its start.
+class LoadedIncrements : public IncrementObserver {
+ public:
+  void on_increment(const CurveRow& row, const Bed&, const ParticleState&, const Container&) override {
+    if (loaded_) {
+      ++count;
+      seconds += row.seconds;
+    }
+    loaded_ = row.upper_punch_pressure > 0.0;
+  }
+  int count = 0;
+  double seconds = 0.0;
+
+ private:
+  bool loaded_ = false;  // a poured bed starts loose
+};
+
 }  // namespace
 
 double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) {
@@ -137,7 +154,8 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
            "loading.target_solid_fraction=" + num(D_goal), "solver.max_seconds=" + num(o.max_seconds),
            "output.vtk_every=0"});
       std::ofstream log(root / (name + ".log"));
-      const RunSummary s = run_case(run_spec, (root / name).string(), log);
+      LoadedIncrements loaded;
+      const RunSummary s = run_case(run_spec, (root / name).string(), log, &loaded);
       ScalingRow row;
       row.particles = N;
       row.threads = threads[t];
@@ -152,15 +170,18 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
       }
       if (s.evaluations > 0) row.seconds_per_evaluation = row.seconds / s.evaluations;
       row.tessellation_share = row.seconds > 0.0 ? s.seconds.tessellation / row.seconds : 0.0;
+      row.loaded_increments = loaded.count;
+      if (loaded.count > 0) row.seconds_per_loaded_increment = loaded.seconds / loaded.count;
       row.peak_rss_mb = peak_rss_mb();
       if (t == 0) first_seconds = row.seconds_per_increment;
       row.speedup = row.seconds_per_increment > 0.0 ? first_seconds / row.seconds_per_increment : 0.0;
-      char line[240];
+      char line[320];
       std::snprintf(line, sizeof line,
-                    "  %6d granules  %2d threads  %s  %d increments  %9.3f s/increment  %8.1f "
-                    "evaluations/increment  %7.3f ms/evaluation  tessellation %4.1f %%  peak RSS %7.1f "
-                    "MiB (%.1f kiB/granule)  speed-up %.2f\n",
+                    "  %6d granules  %2d threads  %s  %d increments  %9.3f s/increment (%d loaded: "
+                    "%.3f s each)  %8.1f evaluations/increment  %7.3f ms/evaluation  tessellation "
+                    "%4.1f %%  peak RSS %7.1f MiB (%.1f kiB/granule)  speed-up %.2f\n",
                     N, row.threads, row.status.c_str(), row.increments_done, row.seconds_per_increment,
+                    row.loaded_increments, row.seconds_per_loaded_increment,
                     row.evaluations_per_increment, 1e3 * row.seconds_per_evaluation,
                     100.0 * row.tessellation_share, row.peak_rss_mb,
                     1024.0 * row.peak_rss_mb / N, row.speedup);
@@ -170,21 +191,30 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
   }
   set_thread_count(saved_threads);
 
-  out << "fitted exponent against N (least squares, log-log), s/increment | s/evaluation:";
+  out << "fitted exponent against N (least squares, log-log), s/increment | s/evaluation | "
+         "s/loaded increment:";
   for (int t : threads) {
-    std::vector<double> x, y, z;
-    for (const ScalingRow& r : report.rows)
-      if (r.threads == t && r.increments_done > 0) {
+    std::vector<double> x, y, z, xl, yl;
+    for (const ScalingRow& r : report.rows) {
+      if (r.threads != t) continue;
+      if (r.increments_done > 0) {
         x.push_back(r.particles);
         y.push_back(r.seconds_per_increment);
         z.push_back(r.seconds_per_evaluation);
       }
+      if (r.loaded_increments > 0) {
+        xl.push_back(r.particles);
+        yl.push_back(r.seconds_per_loaded_increment);
+      }
+    }
     report.exponents.push_back(loglog_slope(x, y));
     report.evaluation_exponents.push_back(loglog_slope(x, z));
-    // NaN: fewer than two bed sizes with a converged increment.
+    report.loaded_exponents.push_back(loglog_slope(xl, yl));
+    // NaN: fewer than two bed sizes with a converged (loaded) increment.
     auto shown = [](double e) { return std::isnan(e) ? std::string("n/a (needs two N)") : num(e); };
     out << "  " << t << (t == 1 ? " thread " : " threads ") << shown(report.exponents.back())
-        << " | " << shown(report.evaluation_exponents.back());
+        << " | " << shown(report.evaluation_exponents.back()) << " | "
+        << shown(report.loaded_exponents.back());
   }
   out << "\n";
   return report;

@@ -40,6 +40,7 @@ TEST_CASE("bench scaling on tiny beds: rows, exponent, speed-up", "[app][scaling
     CHECK(row.threads == expect_t[k]);
     CHECK(row.status == "converged");
     CHECK(row.increments_done == 1);
+    CHECK(row.loaded_increments == 0);  // a poured bed starts loose
     CHECK(row.seconds_per_increment > 0.0);
     CHECK(row.evaluations_per_increment >= 1.0);
     CHECK(row.seconds_per_evaluation > 0.0);
@@ -58,6 +59,30 @@ TEST_CASE("bench scaling on tiny beds: rows, exponent, speed-up", "[app][scaling
   REQUIRE(r.evaluation_exponents.size() == 2);
   CHECK(std::isfinite(r.evaluation_exponents[0]));
   CHECK(out.str().find("fitted exponent") != std::string::npos);
+}
+
+TEST_CASE("bench scaling times the increments that start under load apart", "[app][scaling]") {
+  // 16 increments of the demo's schedule take the tiny beds from D 0.34 past first contact.
+  ets::test::ScratchDir dir("scaling_loaded");
+  ets::ScalingOptions o;
+  o.case_path = std::string(ETS_SOURCE_DIR) + "/cases/mcc_die.toml";
+  o.particles = {30, 60};
+  o.increments = 16;
+  o.threads = {1};
+  o.out_dir = dir.path.string();
+  std::ostringstream out;
+  const ets::ScalingReport r = ets::run_scaling(o, out);
+  INFO(out.str());
+  REQUIRE(r.rows.size() == 2);
+  for (const ets::ScalingRow& row : r.rows) {
+    REQUIRE(row.increments_done == 16);
+    CHECK(row.loaded_increments >= 1);
+    CHECK(row.loaded_increments <= 15);  // the first increment starts from the loose pour
+    CHECK(row.seconds_per_loaded_increment > 0.0);
+  }
+  REQUIRE(r.loaded_exponents.size() == 1);
+  CHECK(std::isfinite(r.loaded_exponents[0]));
+  CHECK(out.str().find("loaded:") != std::string::npos);
 }
 
 TEST_CASE("bench scaling rejects bad options", "[app][scaling]") {

@@ -43,6 +43,11 @@ struct ScalingRow {
   /// evaluations a bed's rearrangements take.
   double seconds_per_evaluation = 0.0;
   double tessellation_share = 0.0;  ///< CGAL cells over the compaction time, in [0, 1]
+  /// Increments that started from a bed carrying load (the previous increment's upper punch
+  /// pressure > 0), and their mean wall time, s (0 without any): past first contact, where
+  /// the rearrangement near jamming no longer sets the cost.
+  int loaded_increments = 0;
+  double seconds_per_loaded_increment = 0.0;
   double peak_rss_mb = 0.0;       ///< process high-water mark after this run, MiB
   double speedup = 1.0;           ///< seconds of the first thread count over this one's
 };
@@ -53,6 +58,7 @@ struct ScalingReport {
   /// seconds per increment ≈ a·N^b; NaN with fewer than two Ns that completed an increment.
   std::vector<double> exponents;
   std::vector<double> evaluation_exponents;  ///< the same for seconds per evaluation
+  std::vector<double> loaded_exponents;      ///< the same for seconds per loaded increment
   std::vector<int> threads;       ///< the thread counts the exponents belong to
 };
 
