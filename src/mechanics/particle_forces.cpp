@@ -6,17 +6,15 @@
 
 namespace ets {
 
-ParticleForces particle_forces(const ClippedBall& ball, const Vec3& xi, const std::vector<Vec3>& x,
-                               double P, const VolumeFeedback& feedback) {
-  ParticleForces out;
-  out.energy = P * ball.removed_volume;
+double particle_forces(const ClippedBall& ball, const Vec3& xi, const std::vector<Vec3>& x, double P,
+                       const VolumeFeedback& feedback, std::vector<FaceTerm>& terms) {
+  double energy = P * ball.removed_volume;
   double P_eff = P;
   if (feedback.k > 0.0) {
     const double excess = ball.volume - feedback.Vt;
-    out.energy += 0.5 * feedback.k * excess * excess;
+    energy += 0.5 * feedback.k * excess * excess;
     P_eff -= feedback.k * excess;
   }
-  out.faces.reserve(ball.faces.size());
   for (const FaceContact& f : ball.faces) {
     FaceTerm t;
     t.id = f.id;
@@ -33,9 +31,9 @@ ParticleForces particle_forces(const ClippedBall& ball, const Vec3& xi, const st
       const double d = (x[f.id] - xi).norm();
       t.on_i = -PS * f.n + PS * f.centroid / d;
     }
-    out.faces.push_back(t);
+    terms.push_back(t);
   }
-  return out;
+  return energy;
 }
 
 }  // namespace ets

@@ -27,16 +27,26 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
   const ContactPlanes contacts(*data.container, *data.R0, *data.R, x, data.neighbors);
 
   // One parallel region (each region ends in a barrier, which costs a time slice when another
-  // process holds a core). In it: the geometry of each particle into its own slot; the faces
+  // process holds a core). In it: the geometry of each particle, its face terms appended to its
+  // thread's buffer (one growing list per thread, not one allocation per particle); the faces
   // of other cells that act on each particle, gathered by a counting sort; then each
   // particle's force, summed from its own faces and its neighbours' in the order a serial loop
   // over cells adds them, and its shares of the sums (F̄, wall forces). Only the sums over
   // particles run serially, in index order, so the result has the same bits for every thread
   // count. A particle beyond the first invalid one is not needed (the sums stop there) and is
   // skipped once that one is known.
-  std::vector<ParticleForces> per(n);
-  std::vector<char> ok(n, 1), impinged(n, 0);
-  std::vector<short> owner(n, 0);  // the thread that computed particle i
+  struct Slot {       // particle i's geometry: its energy and where its face terms are
+    double energy = 0.0;
+    int begin = 0, count = 0;  // terms[owner][begin, begin + count)
+    short owner = 0;           // the thread that computed it
+    bool ok = true, impinged = false;
+  };
+  struct Faces {      // the face terms of one particle
+    const FaceTerm* first;
+    const FaceTerm* last;
+    const FaceTerm* begin() const { return first; }
+    const FaceTerm* end() const { return last; }
+  };
   struct Incoming {
     int cell;         // the cell j whose face acts on the particle
     const Vec3* on;   // that face's term on j (the particle gets −on)
@@ -46,13 +56,26 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
     double wall_magnitude = 0.0, pair_magnitude = 0.0;
     int wall_contacts = 0, pair_contacts = 0;
   };
+  std::vector<Slot> slots(n);
+  std::vector<std::vector<FaceTerm>> terms;  // per thread: the face terms of its particles
+  auto faces_of = [&](int j) {
+    const FaceTerm* first = terms[slots[j].owner].data() + slots[j].begin;
+    return Faces{first, first + slots[j].count};
+  };
   std::vector<Shares> shares(n);
   std::vector<int> incoming_start(n + 1, 0);
   std::vector<Incoming> incoming;
-  std::vector<std::vector<int>> slot;  // per thread: its faces towards each particle, then where they go
+  std::vector<std::vector<int>> towards;  // per thread: its faces towards each particle, then where they go
   std::atomic<int> first_invalid{n};
 #pragma omp parallel if (n >= kMinParallelParticles)
   {
+    const int threads = team_size(), t = thread_index();
+#pragma omp single
+    {
+      terms.resize(threads);
+      towards.resize(threads);
+    }
+    std::vector<FaceTerm>& own_terms = terms[t];
     std::vector<ClipPlane> planes;
 #pragma omp for schedule(dynamic, 16)
     for (int i = 0; i < n; ++i) {
@@ -62,34 +85,35 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       const bool inside = data.container->contains(x[i]);
       const bool separate = inside && contacts.planes(i, planes);
       const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes, data.cap_fast_path) : ClippedBall{};
+      Slot& s = slots[i];
       if (!separate || !ball.valid) {
-        ok[i] = 0;
+        s.ok = false;
         lower_to(first_invalid, i);
         continue;
       }
-      impinged[i] = ball.impinged;
-      owner[i] = static_cast<short>(thread_index());
-      per[i] = particle_forces(ball, x[i], x, P[i], volume_feedback(data, i));
+      s.impinged = ball.impinged;
+      s.owner = static_cast<short>(t);
+      s.begin = static_cast<int>(own_terms.size());
+      s.energy = particle_forces(ball, x[i], x, P[i], volume_feedback(data, i), own_terms);
+      s.count = static_cast<int>(own_terms.size()) - s.begin;
     }
-    // (the barrier of the loop above makes every slot and first_invalid visible here)
+    // (the barrier of the loop above makes every slot, buffer and first_invalid visible here;
+    // the buffers no longer grow, so pointers into them stay valid)
     if (first_invalid.load(std::memory_order_relaxed) == n) {
       // The incoming faces, grouped by the particle they act on and in ascending order of the
       // cell that has them: each thread counts and then places the faces of one contiguous
       // block of cells, the blocks in thread order.
-      const int threads = team_size(), t = thread_index();
       const Block own = thread_block(n);
-#pragma omp single
-      slot.resize(threads);
-      std::vector<int>& mine = slot[t];
+      std::vector<int>& mine = towards[t];
       mine.assign(n, 0);
       for (int j = own.begin; j < own.end; ++j)
-        for (const FaceTerm& f : per[j].faces)
+        for (const FaceTerm& f : faces_of(j))
           if (!is_wall_id(f.id)) ++mine[f.id];
 #pragma omp barrier
 #pragma omp for schedule(static)
       for (int k = 0; k < n; ++k) {
         int total = 0;
-        for (int u = 0; u < threads; ++u) total += slot[u][k];
+        for (int u = 0; u < threads; ++u) total += towards[u][k];
         incoming_start[k + 1] = total;
       }
 #pragma omp single
@@ -101,13 +125,13 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       for (int k = 0; k < n; ++k) {
         int next = incoming_start[k];
         for (int u = 0; u < threads; ++u) {
-          const int count = slot[u][k];
-          slot[u][k] = next;
+          const int count = towards[u][k];
+          towards[u][k] = next;
           next += count;
         }
       }
       for (int j = own.begin; j < own.end; ++j)
-        for (const FaceTerm& f : per[j].faces)
+        for (const FaceTerm& f : faces_of(j))
           if (!is_wall_id(f.id)) incoming[mine[f.id]++] = {j, &f.on_i};
 #pragma omp barrier
 #pragma omp for schedule(dynamic, 32)
@@ -117,7 +141,7 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
         Vec3 force = Vec3::Zero();
         int s = incoming_start[i];
         for (; s < incoming_start[i + 1] && incoming[s].cell < i; ++s) force -= *incoming[s].on;
-        for (const FaceTerm& f : per[i].faces) force += f.on_i;
+        for (const FaceTerm& f : faces_of(i)) force += f.on_i;
         for (; s < incoming_start[i + 1]; ++s) force -= *incoming[s].on;
         out.force[i] = force;
 
@@ -125,7 +149,7 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
         // jk and kj together, at the face of the lower index (or at the only face, where one
         // cell has it).
         Shares& sh = shares[i];
-        for (const FaceTerm& f : per[i].faces) {
+        for (const FaceTerm& f : faces_of(i)) {
           if (is_wall_id(f.id)) {
             sh.wall_force[static_cast<int>(wall_of(f.id))] += f.pressure_area;
             const double m = f.on_i.norm();
@@ -135,9 +159,9 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
             }
             continue;
           }
-          const std::vector<FaceTerm>& other = per[f.id].faces;
-          const auto back = std::find_if(other.begin(), other.end(),
-                                         [&](const FaceTerm& u) { return u.id == i; });
+          const Faces other = faces_of(f.id);
+          const FaceTerm* back = std::find_if(other.begin(), other.end(),
+                                              [&](const FaceTerm& u) { return u.id == i; });
           if (back != other.end() && f.id < i) continue;  // counted from the lower index
           const double m = (back != other.end() ? Vec3(f.on_i - back->on_i) : f.on_i).norm();
           if (m > 0.0) {
@@ -146,14 +170,14 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
           }
         }
       }
-      // The face lists, each freed by the thread that allocated it (a free into another
-      // thread's malloc arena takes that arena's lock); the incoming terms point into them.
-      for (int i = 0; i < n; ++i)
-        if (owner[i] == t) std::vector<FaceTerm>().swap(per[i].faces);
     }
+    // Each buffer freed by the thread that allocated it (a free into another thread's malloc
+    // arena takes that arena's lock); the incoming terms point into them.
+#pragma omp barrier
+    std::vector<FaceTerm>().swap(own_terms);
   }
   if (first_invalid.load() < n) {  // the serial sums stop at the first invalid particle
-    for (int i = 0; ok[i]; ++i) out.impinged += impinged[i];
+    for (int i = 0; slots[i].ok; ++i) out.impinged += slots[i].impinged;
     out.valid = false;
     out.energy = std::numeric_limits<double>::infinity();
     return out;
@@ -162,8 +186,8 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
   // The sums over particles, serially in index order (F̄: walls first, then pairs).
   double sum_force = 0.0;
   for (int i = 0; i < n; ++i) {
-    out.impinged += impinged[i];
-    out.energy += per[i].energy;
+    out.impinged += slots[i].impinged;
+    out.energy += slots[i].energy;
     for (int w = 0; w < kWallCount; ++w) out.wall_force[w] += shares[i].wall_force[w];
     sum_force += shares[i].wall_magnitude;
     out.contacts += shares[i].wall_contacts;

@@ -92,8 +92,9 @@ Eigen::VectorXd local_forces(const PotentialData& data, const std::vector<Vec3>&
   Eigen::VectorXd F = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(L.size()));
   valid = ball.valid;
   if (!valid) return F;
-  const ParticleForces pf = particle_forces(ball, xi, x, (*data.P)[i], volume_feedback(data, i));
-  for (const FaceTerm& t : pf.faces) {
+  std::vector<FaceTerm> terms;
+  particle_forces(ball, xi, x, (*data.P)[i], volume_feedback(data, i), terms);
+  for (const FaceTerm& t : terms) {
     F.head<3>() += t.on_i;
     if (is_wall_id(t.id)) continue;
     const auto k = std::find(L.begin(), L.end(), t.id) - L.begin();

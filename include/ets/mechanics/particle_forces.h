@@ -15,12 +15,6 @@ struct FaceTerm {
   double pressure_area = 0.0;
 };
 
-struct ParticleForces {
-  /// P̄_i·(4πR_i³/3 − vol Ω_i) + ½ k_i (vol Ω_i − Vt_i)², J (Π up to a constant of the pass).
-  double energy = 0.0;
-  std::vector<FaceTerm> faces;  ///< in the order of ball.faces
-};
-
 /// The volume feedback of a pass (potential.h): stiffness k = c·P̄/Vt (Pa/m³) and target Vt
 /// (m³); k = 0 switches it off.
 struct VolumeFeedback {
@@ -31,7 +25,10 @@ struct VolumeFeedback {
 /// Face by face, with P_eff = P̄ − k (vol − Vt): a face shared with particle k adds
 /// −P_eff S n + P_eff S (c − x_i)/d_ik to f_i; a wall face adds −P_eff S n_w, and the die face
 /// also −P_eff S (c·e_θ)/r_i e_θ. `ball` is clipped at x_i; `x` holds every centre (for d_ik).
-ParticleForces particle_forces(const ClippedBall& ball, const Vec3& xi, const std::vector<Vec3>& x,
-                               double P, const VolumeFeedback& feedback);
+/// Appends the terms to `terms`, in the order of ball.faces (a caller's buffer, so that a loop
+/// over particles does not allocate one list each), and returns the particle's energy
+/// P̄_i·(4πR_i³/3 − vol Ω_i) + ½ k (vol Ω_i − Vt_i)², J (Π up to a constant of the pass).
+double particle_forces(const ClippedBall& ball, const Vec3& xi, const std::vector<Vec3>& x, double P,
+                       const VolumeFeedback& feedback, std::vector<FaceTerm>& terms);
 
 }  // namespace ets
