@@ -18,8 +18,9 @@ struct SharedBed {
 };
 
 /// Fills or reads the bed of `spec`, writes DIR/bed.csv and DIR/bed.toml (atomically; DIR is
-/// created). A restart's plastic volumes (V_pl of its particle file) are kept. Throws std::runtime_error when the bed has no valid state (§2–4 cannot be met). A
-/// fill writes a settling progress line every 10 s to `progress` (when not null).
+/// created). A restart's plastic volumes (V_pl of its particle file) are kept. Throws
+/// std::runtime_error when the bed has no valid state (§2–4 cannot be met). A fill writes a
+/// settling progress line every 10 s to `progress` (when not null).
 SharedBed write_shared_bed(const CaseSpec& spec, const std::string& dir, std::ostream* progress = nullptr);
 
 }  // namespace ets
