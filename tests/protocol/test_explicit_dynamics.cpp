@@ -11,11 +11,8 @@
 #include "ets/io/case_file.h"
 #include "ets/model/pressure_law.h"
 #include "ets/protocol/explicit_dynamics.h"
-#include "ets/protocol/load_stepping.h"
 #include "ets/protocol/state_update.h"
-#include "ets/solve/lbfgs.h"
-#include "support/beds.h"
-#include "support/loading.h"
+#include "support/densified.h"
 
 TEST_CASE("explicit: contact stiffness of a cap and of the pressure law", "[explicit]") {
   ets::Material m;
@@ -67,12 +64,6 @@ TEST_CASE("explicit: a slow uniaxial compression of the lattice ends at the quas
   CHECK(e.residual_ratio > qs.rows.back().residual_ratio);  // what the baseline is measured for
 }
 
-namespace {
-struct Quiet : ets::IncrementObserver {
-  void on_increment(const ets::CurveRow&, const ets::Bed&, const ets::ParticleState&, const ets::Container&) override {}
-};
-}  // namespace
-
 TEST_CASE("explicit: a restart from a densified equilibrium starts in equilibrium with its plastic volumes",
           "[explicit][restart]") {
   // A jittered 3×3×3 lattice of the demo's granules compacted in a box to D 0.8 (granule
@@ -84,24 +75,10 @@ TEST_CASE("explicit: a restart from a densified equilibrium starts in equilibriu
   ets::Container box;
   ets::Bed bed = ets::test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
   const ets::Material m = ets::test::demo_material();
-  Quiet quiet;
-  auto compact = [&](ets::Container& c, ets::ParticleState& state, double D, int increments,
-                     std::vector<double> Vpl) {
-    ets::LoadSteppingOptions o = ets::test::isotropic_loading(D, increments);
-    o.initial_Vpl = std::move(Vpl);
-    return ets::compact(bed, c, state, m, ets::LbfgsMinimizer(ets::LbfgsOptions{}), o, quiet);
-  };
   ets::ParticleState first, second;
-  REQUIRE(compact(box, first, 0.8, 10, {}).completed);
-  ets::Container larger = box;
-  const double f = std::cbrt(0.8 / 0.78);
-  for (int a = 0; a < 3; ++a) {
-    const double mid = 0.5 * (box.lo[a] + box.hi[a]), half = 0.5 * (box.hi[a] - box.lo[a]);
-    larger.lo[a] = mid - f * half;
-    larger.hi[a] = mid + f * half;
-  }
-  const ets::CompactionSummary s = compact(larger, second, 0.795, 1, first.Vpl);
-  REQUIRE(s.completed);
+  REQUIRE(ets::test::compact_densifying_box(bed, box, first, 0.8, 10, {}).completed);
+  ets::Container larger = ets::test::grown_box(box, 0.8 / 0.78);  // its walls move to D 0.795
+  REQUIRE(ets::test::compact_densifying_box(bed, larger, second, 0.795, 1, first.Vpl).completed);
   int unfilled_densified = 0;
   for (int i = 0; i < bed.size(); ++i)
     unfilled_densified += second.Vpl[i] < ets::initial_volume(bed.R0[i]) * (1 - 1e-9) && !second.filled[i];

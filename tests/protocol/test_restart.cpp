@@ -2,7 +2,6 @@
 // V_pl, and the load stepping starts from those plastic volumes instead of V0.
 #include <catch2/catch.hpp>
 
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -13,27 +12,12 @@
 #include "ets/protocol/initial_bed.h"
 #include "ets/protocol/load_stepping.h"
 #include "ets/protocol/state_update.h"
-#include "ets/solve/lbfgs.h"
 #include "support/beds.h"
-#include "support/loading.h"
+#include "support/densified.h"
 
 using namespace ets;
 
 namespace {
-
-struct Last : IncrementObserver {
-  void on_increment(const CurveRow&, const Bed&, const ParticleState&, const Container&) override {}
-};
-
-// A jittered 3×3×3 lattice of the demo's granules compacted in a box to D (granule fraction
-// D/0.75 > 1 from D 0.75: densified), starting from `initial_Vpl` (empty: V0).
-CompactionSummary compact_box(Bed& bed, Container& box, ParticleState& state, double D,
-                              int increments, std::vector<double> initial_Vpl) {
-  LoadSteppingOptions o = test::isotropic_loading(D, increments);
-  o.initial_Vpl = std::move(initial_Vpl);
-  Last last;
-  return compact(bed, box, state, test::demo_material(), LbfgsMinimizer(LbfgsOptions{}), o, last);
-}
 
 int count_densified(const Bed& bed, const ParticleState& s) {
   int n = 0;
@@ -47,23 +31,17 @@ TEST_CASE("a restart continues from the plastic volumes it is given", "[protocol
   Container box;
   Bed bed = test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
   ParticleState first;
-  REQUIRE(compact_box(bed, box, first, 0.8, 10, {}).completed);
+  REQUIRE(test::compact_densifying_box(bed, box, first, 0.8, 10, {}).completed);
   const int densified = count_densified(bed, first);
   REQUIRE(densified > 0);  // the case exercises the history
 
   // History shows where cells are larger than the densified granules: restart in a box 2.5 %
   // larger in volume (D0 = 0.78) and compact to D = 0.795 < 0.8 only.
-  Container larger = box;
-  const double f = std::cbrt(0.8 / 0.78);
-  for (int a = 0; a < 3; ++a) {
-    const double mid = 0.5 * (box.lo[a] + box.hi[a]), half = 0.5 * (box.hi[a] - box.lo[a]);
-    larger.lo[a] = mid - f * half;
-    larger.hi[a] = mid + f * half;
-  }
+  const Container larger = test::grown_box(box, 0.8 / 0.78);
   auto restart = [&](std::vector<double> Vpl, ParticleState& state) {
     Bed b = bed;
     Container c = larger;
-    const CompactionSummary s = compact_box(b, c, state, 0.795, 1, std::move(Vpl));
+    const CompactionSummary s = test::compact_densifying_box(b, c, state, 0.795, 1, std::move(Vpl));
     REQUIRE(s.completed);
     return b;
   };
@@ -84,7 +62,7 @@ TEST_CASE("a restart continues from the plastic volumes it is given", "[protocol
   ParticleState wrong;
   Bed b = bed;
   Container c = box;
-  CHECK_THROWS_AS(compact_box(b, c, wrong, 0.9, 1, std::vector<double>(3, 1e-9)),
+  CHECK_THROWS_AS(test::compact_densifying_box(b, c, wrong, 0.9, 1, std::vector<double>(3, 1e-9)),
                   std::invalid_argument);
 }
 

@@ -1,0 +1,41 @@
+#pragma once
+// The densified-restart scene of the restart tests: a jittered 3×3×3 lattice of the demo's
+// granules compacted in a box (granule fraction D/0.75 > 1 from D 0.75: densified), and that
+// box grown about its centre, in which a restart's densified granules sit in larger cells.
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include "ets/protocol/load_stepping.h"
+#include "ets/solve/lbfgs.h"
+#include "support/beds.h"
+#include "support/loading.h"
+
+namespace ets::test {
+
+/// Compacts `bed` in `box` to D in `increments` isotropic steps of the demo's material with
+/// L-BFGS, starting from the plastic volumes `initial_Vpl` (empty: V0).
+inline CompactionSummary compact_densifying_box(Bed& bed, Container& box, ParticleState& state,
+                                                double D, int increments,
+                                                std::vector<double> initial_Vpl) {
+  struct Quiet : IncrementObserver {
+    void on_increment(const CurveRow&, const Bed&, const ParticleState&, const Container&) override {}
+  } quiet;
+  LoadSteppingOptions o = isotropic_loading(D, increments);
+  o.initial_Vpl = std::move(initial_Vpl);
+  return compact(bed, box, state, demo_material(), LbfgsMinimizer(LbfgsOptions{}), o, quiet);
+}
+
+/// `box` grown about its centre to `volume_ratio` times its volume.
+inline Container grown_box(const Container& box, double volume_ratio) {
+  Container larger = box;
+  const double f = std::cbrt(volume_ratio);
+  for (int a = 0; a < 3; ++a) {
+    const double mid = 0.5 * (box.lo[a] + box.hi[a]), half = 0.5 * (box.hi[a] - box.lo[a]);
+    larger.lo[a] = mid - f * half;
+    larger.hi[a] = mid + f * half;
+  }
+  return larger;
+}
+
+}  // namespace ets::test
