@@ -19,9 +19,7 @@ SharedBed write_shared_bed(const CaseSpec& spec, const std::string& dir, std::os
   // The state columns of bed.csv (R, V_cell, P̄) are for the reader; a run recomputes them
   // from x and R0, except V_pl, the history of a restart, which every run then starts from.
   ParticleState state;
-  std::vector<double> Vpl = initial.Vpl;
-  if (Vpl.empty())
-    for (int i = 0; i < initial.bed.size(); ++i) Vpl.push_back(initial_volume(initial.bed.R0[i]));
+  const std::vector<double> Vpl = starting_plastic_volumes(initial.bed, initial.Vpl, "InitialBed::Vpl");
   const StateUpdateSummary up = update_state(initial.bed, initial.container, spec.material, Vpl, state);
   if (!up.ok) throw std::runtime_error("the initial bed has no valid state: " + up.message);
   write_file_atomic((root / "bed.csv").string(), particles_csv(initial.bed, state));

@@ -5,8 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <ostream>
-#include <stdexcept>
-#include <string>
 #include <vector>
 
 #include "ets/error.h"
@@ -53,16 +51,13 @@ ExplicitSummary integrate_explicit(Bed& bed, Container& container, const Materia
   const auto t0 = Clock::now();
   ExplicitSummary s;
   const int n = bed.size();
-  if (!initial_Vpl.empty() && static_cast<int>(initial_Vpl.size()) != n)
-    throw std::invalid_argument("integrate_explicit: " + std::to_string(initial_Vpl.size()) +
-                                " plastic volumes for " + std::to_string(n) + " particles");
-  std::vector<double> mass(n), Vs(n), Vpl(n);
+  std::vector<double> Vpl = starting_plastic_volumes(bed, initial_Vpl, "integrate_explicit: initial_Vpl");
+  std::vector<double> mass(n), Vs(n);
   double Vtrue = 0.0, mean_R0 = 0.0;
   for (int i = 0; i < n; ++i) {
     const double V0 = initial_volume(bed.R0[i]);
     mass[i] = o.density * V0;
     Vs[i] = material.pressure_law_solid_volume(V0);
-    Vpl[i] = initial_Vpl.empty() ? V0 : initial_Vpl[i];
     Vtrue += material.true_solid_volume(V0);
     mean_R0 += bed.R0[i] / n;
   }

@@ -8,7 +8,6 @@
 #include <numeric>
 #include <optional>
 #include <sstream>
-#include <stdexcept>
 
 #include "ets/error.h"
 #include "ets/mechanics/equilibrium_objective.h"
@@ -553,15 +552,8 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
 
   const std::optional<Schedule> schedule =
       force ? std::nullopt : std::optional<Schedule>(std::in_place, container, totals.Vtrue, options);
-  std::vector<double> Vpl_committed = options.initial_Vpl;
-  if (Vpl_committed.empty()) {
-    Vpl_committed.resize(bed.size());
-    for (int i = 0; i < bed.size(); ++i) Vpl_committed[i] = initial_volume(bed.R0[i]);
-  } else if (static_cast<int>(Vpl_committed.size()) != bed.size()) {
-    throw std::invalid_argument("LoadSteppingOptions::initial_Vpl has " +
-                                std::to_string(Vpl_committed.size()) + " entries for " +
-                                std::to_string(bed.size()) + " particles");
-  }
+  std::vector<double> Vpl_committed =
+      starting_plastic_volumes(bed, options.initial_Vpl, "LoadSteppingOptions::initial_Vpl");
 
   IncrementSolver solver(material, minimizer, polish, options, totals, summary);
   // The state of the initial bed; its positions are taken as they are (a poured bed is in

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "ets/geometry/ball_clip.h"
@@ -132,6 +134,18 @@ bool skip_cell(int i, const Bed& bed, const Container& container, const Material
 }  // namespace
 
 double initial_volume(double R0) { return 4.0 * M_PI * R0 * R0 * R0 / 3.0; }
+
+std::vector<double> starting_plastic_volumes(const Bed& bed, std::vector<double> given,
+                                             const std::string& what) {
+  if (given.empty()) {
+    given.reserve(bed.size());
+    for (double R0 : bed.R0) given.push_back(initial_volume(R0));
+  } else if (static_cast<int>(given.size()) != bed.size()) {
+    throw std::invalid_argument(what + " has " + std::to_string(given.size()) + " entries for " +
+                                std::to_string(bed.size()) + " particles");
+  }
+  return given;
+}
 
 StateUpdateSummary update_state(const Bed& bed, const Container& container,
                                 const Material& material,

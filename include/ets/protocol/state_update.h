@@ -63,4 +63,10 @@ inline constexpr double kMaxRelativeShift = 0.1;
 /// V0_i = (4/3)π R0_i³.
 double initial_volume(double R0);
 
+/// The plastic volumes a compaction starts from (m³): `given` (a restart's V_pl), or V0 of
+/// every particle when it is empty. Throws std::invalid_argument, naming `what`, when it is
+/// neither empty nor one per particle.
+std::vector<double> starting_plastic_volumes(const Bed& bed, std::vector<double> given,
+                                             const std::string& what);
+
 }  // namespace ets
