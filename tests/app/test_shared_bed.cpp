@@ -10,7 +10,7 @@
 #include "ets/io/results.h"
 #include "ets/protocol/initial_bed.h"
 #include "ets/protocol/state_update.h"
-#include "support/beds.h"
+#include "support/densified.h"
 
 TEST_CASE("the shared bed of a restart keeps its plastic volumes", "[app][restart]") {
   namespace fs = std::filesystem;
@@ -26,11 +26,7 @@ TEST_CASE("the shared bed of a restart keeps its plastic volumes", "[app][restar
   ets::ParticleState state;
   REQUIRE(ets::update_state(bed, box, m, Vpl, state).ok);
   { std::ofstream(dir / "bed.csv") << ets::particles_csv(bed, state); }
-  { std::ofstream(dir / "case.toml") << "[container]\nshape = \"box\"\nsize = [2e-3, 2e-3, 2e-3]\n"
-                                        "[particles]\nfile = \"bed.csv\"\n"
-                                        "[material]\nhardness = 50e6\nbulk_modulus = 7e9\nporosity = 0.25\n"
-                                        "densification = true\n"
-                                        "[loading]\ntarget_solid_fraction = 0.9\n"; }
+  { std::ofstream(dir / "case.toml") << ets::test::kDensifyingLatticeCase; }
 
   const ets::SharedBed shared =
       ets::write_shared_bed(ets::read_case((dir / "case.toml").string(), {}), (dir / "shared").string());

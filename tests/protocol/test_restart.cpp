@@ -77,12 +77,7 @@ TEST_CASE("a particle file's V_pl is the restart's history, checked against V0",
   for (int i = 0; i < bed.size(); ++i) Vpl[i] = initial_volume(bed.R0[i]);
   REQUIRE(update_state(bed, box, test::demo_material(), Vpl, state).ok);
 
-  const std::string box_case = "[container]\nshape = \"box\"\nsize = [2e-3, 2e-3, 2e-3]\n"
-                               "[particles]\nfile = \"bed.csv\"\n"
-                               "[material]\nhardness = 50e6\nbulk_modulus = 7e9\nporosity = 0.25\n"
-                               "densification = true\n"
-                               "[loading]\ntarget_solid_fraction = 0.9\n";
-  { std::ofstream(dir / "case.toml") << box_case; }
+  { std::ofstream(dir / "case.toml") << test::kDensifyingLatticeCase; }
   auto read_with = [&](const ParticleState& s) {
     { std::ofstream(dir / "bed.csv") << particles_csv(bed, s); }
     return make_initial_bed(read_case((dir / "case.toml").string(), {}));

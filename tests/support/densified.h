@@ -1,8 +1,10 @@
 #pragma once
 // The densified-restart scene of the restart tests: a jittered 3×3×3 lattice of the demo's
 // granules compacted in a box (granule fraction D/0.75 > 1 from D 0.75: densified), and that
-// box grown about its centre, in which a restart's densified granules sit in larger cells.
+// box grown about its centre, in which a restart's densified granules sit in larger cells; and
+// the case file of a small lattice read from a particle file.
 #include <cmath>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -37,5 +39,13 @@ inline Container grown_box(const Container& box, double volume_ratio) {
   }
   return larger;
 }
+
+/// A case file for the 2×2×2 lattice of 1 mm granules of the demo's material (densification
+/// on) in a 2 mm box, read from `bed.csv` beside it: the restart tests' particle-file case.
+inline const std::string kDensifyingLatticeCase =
+    "[container]\nshape = \"box\"\nsize = [2e-3, 2e-3, 2e-3]\n"
+    "[particles]\nfile = \"bed.csv\"\n"
+    "[material]\nhardness = 50e6\nbulk_modulus = 7e9\nporosity = 0.25\ndensification = true\n"
+    "[loading]\ntarget_solid_fraction = 0.9\n";
 
 }  // namespace ets::test
