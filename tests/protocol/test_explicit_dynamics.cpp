@@ -68,10 +68,11 @@ TEST_CASE("explicit: a restart from a densified equilibrium starts in equilibriu
           "[explicit][restart]") {
   // A jittered 3×3×3 lattice of the demo's granules compacted in a box to D 0.8 (granule
   // fraction 1.07: granules densified), then in a box 2.5 % larger to D 0.795 from that history
-  // (as in test_restart.cpp): an equilibrium in which densified granules sit in cells larger
-  // than they are. The explicit run restarted there with the run's V_pl recomputes that state,
-  // so it starts at the quasi-static residual; started from V0 instead, those granules swell
-  // back towards their free volume and the start is far from balance.
+  // (tests/support/densified.h, as in test_restart.cpp): an equilibrium in which densified
+  // granules sit in cells larger than they are. The explicit run restarted there with the
+  // run's V_pl recomputes that state, so it starts at the quasi-static residual; started from
+  // V0 instead, those granules swell back towards their free volume and the start is far from
+  // balance.
   ets::Container box;
   ets::Bed bed = ets::test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
   const ets::Material m = ets::test::demo_material();
