@@ -9,7 +9,7 @@
 
 #include "ets/mechanics/potential.h"
 #include "ets/mechanics/stiffness.h"
-#include "ets/protocol/state_update.h"
+#include "ets/protocol/consistent_forces.h"
 #include "ets/solve/sparse_cholesky.h"
 
 namespace ets {
@@ -23,11 +23,11 @@ double since(Clock::time_point t0) {
 // F(z) = f(x; S(x)) with x = length·z, in units of H̄·length² per component. Keeps S of the
 // last checked point (the current one) for the R guesses of the next updates and for the
 // preconditioner.
-class ConsistentForces {
+class NewtonProblem {
  public:
-  ConsistentForces(const Bed& bed, const Container& c, const Material& m,
-                   const std::vector<double>& Vpl, const ParticleState& start, double length,
-                   double floor, double target, ConsistentNewtonSummary& summary)
+  NewtonProblem(const Bed& bed, const Container& c, const Material& m,
+                const std::vector<double>& Vpl, const ParticleState& start, double length,
+                double floor, double target, ConsistentNewtonSummary& summary)
       : bed_(bed), container_(c), material_(m), Vpl_(Vpl), length_(length),
         scale_(m.hardness * length * length), floor_(floor), target_(target),
         current_(start), trial_(start), summary_(summary) {}
@@ -71,23 +71,15 @@ class ConsistentForces {
   // false when a centre leaves the container, a cell is empty or the potential is invalid.
   bool evaluate(const Eigen::VectorXd& z, ParticleState& state, Eigen::VectorXd& F,
                 double& residual_ratio) {
-    Bed b = bed_;
-    b.x = positions(z);
-    if (container_.first_outside(b.x) >= 0) return false;
-    const StateUpdateSummary up = update_state(b, container_, material_, Vpl_, state, nullptr);
-    ++summary_.state_updates;
-    summary_.seconds_tessellation += up.seconds_tessellation;
-    summary_.seconds_geometry += up.seconds_radius;
-    if (!up.ok) return false;
-    const auto t0 = Clock::now();
-    PotentialData data{&container_, &bed_.R0, &state.R, &state.P, nullptr, nullptr, nullptr,
-                       floor_};
-    const PotentialResult r = evaluate_potential(data, b.x);
-    summary_.seconds_geometry += since(t0);
-    if (!r.valid) return false;
-    F.resize(3 * static_cast<Eigen::Index>(b.x.size()));
-    for (std::size_t i = 0; i < b.x.size(); ++i) F.segment<3>(3 * i) = r.force[i] / scale_;
-    residual_ratio = r.residual_ratio;
+    const ConsistentForces c =
+        consistent_forces(bed_, positions(z), container_, material_, Vpl_, floor_, state);
+    summary_.state_updates += c.updated;
+    summary_.seconds_tessellation += c.seconds_tessellation;
+    summary_.seconds_geometry += c.seconds_geometry;
+    if (!c.valid) return false;
+    F.resize(3 * static_cast<Eigen::Index>(bed_.x.size()));
+    for (std::size_t i = 0; i < bed_.x.size(); ++i) F.segment<3>(3 * i) = c.potential.force[i] / scale_;
+    residual_ratio = c.potential.residual_ratio;
     return true;
   }
 
@@ -130,18 +122,18 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
   assert(o.target > 0.0 && o.progress_seconds >= 0.0 && length > 0.0);
   const auto start = Clock::now();
   ConsistentNewtonSummary summary;
-  ConsistentForces forces(bed, container, material, Vpl_committed, state, length, force_floor,
-                          o.target, summary);
-  NewtonKrylovProblem problem = forces.problem();
+  NewtonProblem newton_problem(bed, container, material, Vpl_committed, state, length,
+                               force_floor, o.target, summary);
+  NewtonKrylovProblem problem = newton_problem.problem();
   problem.on_step = [&](int step, int vectors, double krylov_residual) {
     const double elapsed = since(start);
     if (o.progress && elapsed > o.progress_seconds)
       *o.progress << "ets:   consistent Newton step " << step << ": residual ratio "
-                  << forces.residual_ratio() << ", " << vectors << " Krylov vectors (relative residual "
+                  << newton_problem.residual_ratio() << ", " << vectors << " Krylov vectors (relative residual "
                   << krylov_residual << "), " << summary.state_updates << " state updates, "
                   << static_cast<int>(elapsed) << " s" << std::endl;
   };
-  Eigen::VectorXd z = forces.scaled(bed.x);
+  Eigen::VectorXd z = newton_problem.scaled(bed.x);
   const NewtonKrylovResult r = newton_krylov(problem, z, o.newton);
   summary.steps = r.steps;
   summary.residual_ratio =
@@ -150,9 +142,9 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
     summary.message = r.message;
     return summary;
   }
-  bed.x = forces.positions(z);
-  state = forces.state();
-  summary.residual_ratio = forces.residual_ratio();
+  bed.x = newton_problem.positions(z);
+  state = newton_problem.state();
+  summary.residual_ratio = newton_problem.residual_ratio();
   summary.converged = true;
   return summary;
 }

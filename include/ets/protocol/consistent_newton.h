@@ -1,11 +1,9 @@
 #pragma once
-// Newton–Krylov on the consistent forces of one increment: F(x) = f(x; S(x)), the forces of
-// ets-model.md §6 with the state S(x) (cells → P̄ → Vpl → Vt → R, §7 step 3) updated at x.
-// F(x) = 0 is the fixed point the stagger (§7 steps 2–4) iterates towards: x is then the
-// frozen-state equilibrium of its own state, so one more pass does not move it and the update
-// does not change the state. The stagger converges linearly at best and, once granules near
-// filling make R a steep function of x, not at all (docs/numerics.md, "Known limit"); Newton on
-// F converges quadratically from close enough (measured: 5e-4 → 1e-9 in 2–4 steps).
+// Newton–Krylov on the consistent forces F(x) = f(x; S(x)) of one increment
+// (consistent_forces.h), whose zero is the stagger's fixed point. The stagger converges
+// linearly at best and, once granules near filling make R a steep function of x, not at all
+// (docs/numerics.md, "Known limit"); Newton on F converges quadratically from close enough
+// (measured: 5e-4 → 1e-9 in 2–4 steps).
 //
 // Inexact Newton–Krylov (newton_krylov.h): GMRES with J·v by forward differences of F (one
 // state update and one force evaluation per Krylov vector) and the frozen Hessian of the pass
