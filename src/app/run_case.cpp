@@ -98,6 +98,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   options.cap_fast_path = spec.solver.cap_fast_path;
   options.linearised_volumes = spec.solver.linearised_volumes;
   options.consistent_newton = spec.solver.consistent_newton;
+  options.consistent_relaxation = spec.solver.consistent_relaxation;
   options.pass_forcing = spec.solver.pass_forcing;
   options.initial_Vpl = initial.Vpl;
   options.progress = &progress;
@@ -135,6 +136,9 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   summary.polished_passes = c.polished_passes;
   summary.consistent_newton_runs = c.consistent_newton_runs;
   summary.consistent_newton_converged = c.consistent_newton_converged;
+  summary.consistent_relaxations = c.consistent_relaxations;
+  summary.consistent_relaxations_converged = c.consistent_relaxations_converged;
+  summary.consistent_relaxation_steps = c.consistent_relaxation_steps;
   summary.fallback_passes = c.fallback_passes;
   summary.particles = result.bed.size();
   summary.method = to_string(spec.solver.method);

@@ -69,7 +69,7 @@ const std::vector<Section>& schema() {
       {"solver",
        {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations", "max_seconds",
         "neighbor_skin", "cap_fast_path", "reuse_factorization", "linearised_volumes",
-        "consistent_newton", "pass_forcing"}},
+        "consistent_newton", "consistent_relaxation", "pass_forcing"}},
       {"output", {"dir", "vtk_every"}},
   };
   return sections;
@@ -508,6 +508,8 @@ SolverSpec read_solver(const Reader& r) {
   s.linearised_volumes = r.boolean("solver", "linearised_volumes").value_or(s.linearised_volumes);
   s.consistent_newton = r.real("solver", "consistent_newton", Range{0.0, 1.0, false, true}, "",
                                s.consistent_newton);
+  s.consistent_relaxation =
+      r.int_value("solver", "consistent_relaxation", 0, kIntMax, s.consistent_relaxation);
   s.pass_forcing = r.real("solver", "pass_forcing", Range{0.0, 1.0, false, true}, "", s.pass_forcing);
   return s;
 }
@@ -696,6 +698,7 @@ std::string final_case_text(const CaseSpec& spec, const Container& c,
   solver.insert("reuse_factorization", s.reuse_factorization);
   solver.insert("linearised_volumes", s.linearised_volumes);
   solver.insert("consistent_newton", s.consistent_newton);
+  solver.insert("consistent_relaxation", static_cast<std::int64_t>(s.consistent_relaxation));
   solver.insert("pass_forcing", s.pass_forcing);
 
   toml::table output;

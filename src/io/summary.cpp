@@ -58,6 +58,9 @@ std::string summary_json(const RunSummary& s) {
   w.key("polished_passes").value(s.polished_passes);
   w.key("consistent_newton_runs").value(s.consistent_newton_runs);
   w.key("consistent_newton_converged").value(s.consistent_newton_converged);
+  w.key("consistent_relaxations").value(s.consistent_relaxations);
+  w.key("consistent_relaxations_converged").value(s.consistent_relaxations_converged);
+  w.key("consistent_relaxation_steps").value(s.consistent_relaxation_steps);
   w.key("fallback_passes").value(s.fallback_passes);
   w.end_object();
   w.key("particles").value(s.particles);

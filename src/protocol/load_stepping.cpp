@@ -13,6 +13,7 @@
 #include "ets/mechanics/equilibrium_objective.h"
 #include "ets/mechanics/potential.h"
 #include "ets/protocol/consistent_newton.h"
+#include "ets/protocol/consistent_relaxation.h"
 #include "ets/protocol/state_update.h"
 #include "ets/protocol/warm_start.h"
 #include "ets/solve/progress_objective.h"
@@ -253,6 +254,19 @@ class IncrementSolver {
     // The pass after a converged Newton solve only checks it (it starts converged): it runs
     // even past the time limit, so that a solution found at the limit is not thrown away.
     bool checking = false;
+    // Once per attempt, where the stagger of a loaded bed under displacement control fails (its
+    // minimiser, or its convergence): the relaxation of the consistent forces from where the
+    // stagger stopped. Converged, the next pass and update check it as after consistent Newton.
+    bool relaxed = false;
+    auto rescue = [&](int pass) {
+      if (relaxed || options_.consistent_relaxation == 0 || !loaded || punch_force != 0.0)
+        return false;
+      relaxed = true;
+      if (!relax(bed, container, Vpl_committed, state, pass)) return false;
+      acceleration = StaggerAcceleration();
+      checking = true;
+      return true;
+    };
     for (int pass = 1;; ++pass) {
       if (!checking && options_.max_seconds > 0.0 && seconds_since(start_) > options_.max_seconds) {
         a.timed_out = true;
@@ -281,8 +295,10 @@ class IncrementSolver {
       // 1e-7 on large beds) still counts: the increment is accepted only on the residual of
       // its updated state.
       if (!s.converged() && !(s.residual_ratio <= options_.tolerance)) {
+        if (rescue(pass)) continue;
         a.message = std::string("minimiser: ") + to_string(s.termination) + " (" + s.message +
-                    "), residual ratio " + fmt(s.residual_ratio) + " in pass " + std::to_string(pass);
+                    "), residual ratio " + fmt(s.residual_ratio) + " in pass " + std::to_string(pass) +
+                    (relaxed ? "; the consistent relaxation did not converge" : "");
         return a;
       }
       if (const int i = container.first_outside(bed.x); i >= 0) {
@@ -323,11 +339,12 @@ class IncrementSolver {
         best_pass = pass;
       }
       if (pass >= options_.max_passes || pass - best_pass >= kStagnantPasses) {
+        if (rescue(pass)) continue;
         a.message = "stagger did not converge in " + std::to_string(pass) +
                     " passes: change " + fmt(up.change) + ", volume change " +
                     fmt(up.volume_change) + " (best " + fmt(best_change) +
                     " in pass " + std::to_string(best_pass) + "), residual ratio " +
-                    fmt(r.residual_ratio);
+                    fmt(r.residual_ratio) + (relaxed ? "; the consistent relaxation did not converge" : "");
         return a;
       }
       if (options_.consistent_newton > 0.0 && loaded && punch_force == 0.0 &&
@@ -346,6 +363,36 @@ class IncrementSolver {
       }
       acceleration.apply(frozen, state);
     }
+  }
+
+  // The relaxation's outcome is written on the progress stream either way.
+  bool relax(Bed& bed, const Container& container, const std::vector<double>& Vpl_committed,
+             ParticleState& state, int pass) {
+    const auto t0 = Clock::now();
+    ConsistentRelaxationOptions o;
+    o.target = kNewtonMargin * options_.tolerance;
+    o.max_steps = options_.consistent_relaxation;
+    o.progress = options_.progress;
+    o.progress_seconds = kPassProgressSeconds;
+    const ConsistentRelaxationSummary s =
+        relax_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
+                         force_floor(options_.tolerance) * fallback_force(), o);
+    ++summary_.consistent_relaxations;
+    summary_.consistent_relaxations_converged += s.converged;
+    summary_.consistent_relaxation_steps += s.steps;
+    summary_.seconds_tessellation += s.seconds_tessellation;
+    summary_.seconds_geometry += s.seconds_geometry;
+    summary_.tessellations += s.state_updates;
+    summary_.cells_exact += s.state_updates * bed.size();
+    if (options_.progress) {
+      std::ostringstream seconds;
+      seconds << std::fixed << std::setprecision(2) << seconds_since(t0);
+      *options_.progress << "ets:   consistent relaxation from residual ratio "
+                         << fmt(s.start_residual_ratio) << " (pass " << pass << ") "
+                         << (s.converged ? "converged" : "did not converge") << ": " << s.message
+                         << "; " << s.steps << " steps, " << seconds.str() << " s" << std::endl;
+    }
+    return s.converged;
   }
 
   // A solve that does not converge is reported on the progress stream (non-convergence is
@@ -526,6 +573,8 @@ void LoadSteppingOptions::validate() const {
     bad("solver", "solver.neighbor_skin", neighbor_skin, "must be in [0, 1] (0: no Verlet list)");
   if (!(consistent_newton >= 0.0 && consistent_newton < 1.0))
     bad("solver", "solver.consistent_newton", consistent_newton, "must be in [0, 1) (0: off)");
+  if (consistent_relaxation < 0)
+    bad("solver", "solver.consistent_relaxation", consistent_relaxation, "must be >= 0 (0: off)");
   if (!(pass_forcing >= 0.0 && pass_forcing < 1.0))
     bad("solver", "solver.pass_forcing", pass_forcing, "must be in [0, 1) (0: exact passes)");
 }

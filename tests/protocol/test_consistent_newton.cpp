@@ -1,5 +1,6 @@
-// Newton–Krylov on the consistent forces: from a lagged (one-pass) state it converges fast to a
-// state the stagger leaves unchanged, and it finds the fixed point the stagger converges to.
+// Newton–Krylov and FIRE on the consistent forces: from a lagged (one-pass) state Newton
+// converges fast to a state the stagger leaves unchanged, it finds the fixed point the stagger
+// converges to, and the FIRE relaxation reaches the same fixed point.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 
 #include "ets/mechanics/potential.h"
 #include "ets/protocol/consistent_newton.h"
+#include "ets/protocol/consistent_relaxation.h"
 #include "ets/protocol/load_stepping.h"
 #include "ets/protocol/state_update.h"
 #include "ets/solve/lbfgs.h"
@@ -114,4 +116,46 @@ TEST_CASE("the stagger reaches the same states with and without consistent Newto
   // FIRE, L-BFGS and Newton in test_load_stepping.cpp).
   CHECK(test::rel_diff(a.upper_punch_pressure, b.upper_punch_pressure) <= 1e-4);
   CHECK(test::rel_diff(a.die_wall_pressure, b.die_wall_pressure) <= 1e-4);
+}
+
+TEST_CASE("the consistent relaxation reaches Newton's fixed point from a lagged state",
+          "[protocol][consistent_newton]") {
+  Lattice lagged(0.6, Stagger::Lagged, 0.0);
+  const std::vector<double> committed = lagged.state.Vpl;
+  ParticleState start = lagged.state;
+  const double r0 = lagged.consistent_residual(start);
+  CHECK(r0 > 1e-2);  // as above: work to do
+
+  Bed newton_bed = lagged.bed;
+  ParticleState newton_state = lagged.state;
+  ConsistentNewtonOptions n;
+  n.target = 1e-10;
+  REQUIRE(solve_consistent(newton_bed, lagged.box, lagged.material, committed, newton_state,
+                           Lattice::kR0, lagged.floor(), n)
+              .converged);
+
+  ConsistentRelaxationOptions o;
+  o.target = 1e-9;
+  ParticleState state = lagged.state;
+  const ConsistentRelaxationSummary s = relax_consistent(
+      lagged.bed, lagged.box, lagged.material, committed, state, Lattice::kR0, lagged.floor(), o);
+  INFO(s.message);
+  REQUIRE(s.converged);
+  WARN("consistent relaxation: " << s.steps << " FIRE steps from residual ratio " << r0);
+  CHECK(s.residual_ratio <= 1e-9);
+  CHECK(s.state_updates == s.steps + 1);  // one state update per step and one at the start
+  // The returned state is S(x): an update at the returned positions gives the relaxation's
+  // own residual ratio, to the R solve's 1e-14 (relative) in forces of O(F̄), i.e. ~1e-13 in the
+  // ratio, from other R guesses.
+  ParticleState again = state;
+  CHECK(std::abs(lagged.consistent_residual(again) - s.residual_ratio) <= 1e-12);
+  // The lattice has one equilibrium near its start: Newton's. Residual ratios of 1e-9 and 1e-10
+  // leave positions uncertain by ~residual × (force / stiffness) ~ 1e-9 R0; 1e-7 R0 allows for
+  // the compliance of the softest mode.
+  double largest = 0.0;
+  for (int i = 0; i < lagged.bed.size(); ++i)
+    largest = std::max(largest, (lagged.bed.x[i] - newton_bed.x[i]).norm());
+  CHECK(largest <= 1e-7 * Lattice::kR0);
+  for (int i = 0; i < lagged.bed.size(); ++i)
+    CHECK(test::rel_diff(state.R[i], newton_state.R[i]) <= 1e-8);
 }

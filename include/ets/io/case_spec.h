@@ -65,6 +65,9 @@ struct SolverSpec {
   /// Residual ratio of an updated stagger state below which Newton on the consistent forces
   /// takes over (consistent_newton.h), [0, 1); 0: the stagger alone.
   double consistent_newton = 1e-3;
+  /// FIRE steps of the consistent relaxation of a failed loaded stagger
+  /// (consistent_relaxation.h), >= 0; 0: off.
+  int consistent_relaxation = 5000;
   /// Forcing term of the inexact stagger passes (LoadSteppingOptions::pass_forcing), [0, 1);
   /// 0: every pass to the tolerance.
   double pass_forcing = 0.01;

@@ -20,6 +20,9 @@ struct RunSummary {
   int polished_passes = 0;       ///< L-BFGS passes that FIRE finished
   int consistent_newton_runs = 0;       ///< Newton solves of the consistent forces
   int consistent_newton_converged = 0;  ///< of them, those that reached the tolerance
+  int consistent_relaxations = 0;           ///< FIRE relaxations of the consistent forces
+  int consistent_relaxations_converged = 0; ///< of them, those that reached the tolerance
+  int consistent_relaxation_steps = 0;      ///< their FIRE steps, all
   int fallback_passes = 0;       ///< passes where `auto` fell back from Newton to L-BFGS
   int particles = 0;
   std::string method;            ///< "fire" | "lbfgs" | "newton" | "auto"

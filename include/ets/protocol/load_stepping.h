@@ -53,6 +53,12 @@ struct LoadSteppingOptions {
   /// finishes the increment; the stagger's next pass and update then check §7's test as
   /// usual. 0: the stagger alone. Valid: [0, 1).
   double consistent_newton = 1e-3;
+  /// When the stagger of a loaded increment under displacement control fails (max_passes, or
+  /// no new lowest volume change in 20 passes), FIRE on the consistent forces
+  /// (consistent_relaxation.h) gets up to this many steps from the stagger's last state; if it
+  /// converges the stagger's next pass and update check §7's test as usual, else the attempt
+  /// fails as before. Increments the stagger converges are unchanged. 0: off. Valid: >= 0.
+  int consistent_relaxation = 5000;
   /// Inexact stagger passes: a pass is minimised to a residual ratio of
   /// max(the minimiser's tolerance, pass_forcing · min(1, the residual ratio it starts from)),
   /// not to the tolerance, since the state update that follows changes the forces by about as
@@ -94,6 +100,9 @@ struct CompactionSummary {
   int polished_passes = 0;     ///< passes the polishing minimiser finished
   int consistent_newton_runs = 0;       ///< Newton solves of the consistent forces
   int consistent_newton_converged = 0;  ///< of them, those that reached the tolerance
+  int consistent_relaxations = 0;           ///< FIRE relaxations of the consistent forces
+  int consistent_relaxations_converged = 0; ///< of them, those that reached the tolerance
+  int consistent_relaxation_steps = 0;      ///< their FIRE steps, all
   int fallback_passes = 0;     ///< passes where `auto` fell back from Newton to L-BFGS
   double seconds_tessellation = 0.0;
   double seconds_geometry = 0.0;      ///< in potential evaluations
