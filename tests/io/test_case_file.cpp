@@ -111,6 +111,9 @@ TEST_CASE("case file: the demo case is read with its defaults", "[io][case]") {
   CHECK(s.solver.consistent_newton == 1e-3);
   CHECK(parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nconsistent_newton = 0"))
             .solver.consistent_newton == 0.0);
+  CHECK(s.solver.consistent_relaxation == 5000);
+  CHECK(parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nconsistent_relaxation = 0"))
+            .solver.consistent_relaxation == 0);
   CHECK(s.solver.pass_forcing == 0.01);
   CHECK(parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\npass_forcing = 0"))
             .solver.pass_forcing == 0.0);
@@ -191,6 +194,9 @@ TEST_CASE("case file: every error names the key and the value", "[io][case]") {
     REQUIRE_THROWS_WITH(
         parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nconsistent_newton = 1")),
         Contains("solver.consistent_newton") && Contains("1") && Contains("[0, 1)"));
+    REQUIRE_THROWS_WITH(
+        parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nconsistent_relaxation = -1")),
+        Contains("solver.consistent_relaxation") && Contains("-1") && Contains(">= 0"));
     REQUIRE_THROWS_WITH(
         parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\npass_forcing = -0.1")),
         Contains("solver.pass_forcing") && Contains("-0.1") && Contains("[0, 1)"));
