@@ -257,11 +257,22 @@ class IncrementSolver {
     // Once per attempt, where the stagger of a loaded bed under displacement control fails (its
     // minimiser, or its convergence): the relaxation of the consistent forces from where the
     // stagger stopped. Converged, the next pass and update check it as after consistent Newton.
+    // It starts from the updated state of lowest residual ratio in the attempt, if any: where
+    // the stagger diverges, its last state can be far worse (measured: 6.3 against 0.04).
     bool relaxed = false;
+    struct Lowest {
+      double residual_ratio = std::numeric_limits<double>::infinity();
+      std::vector<Vec3> x;
+      ParticleState state;
+    } lowest;
     auto rescue = [&](int pass) {
       if (relaxed || options_.consistent_relaxation == 0 || !loaded || punch_force != 0.0)
         return false;
       relaxed = true;
+      if (lowest.x.size() == bed.x.size()) {
+        bed.x = lowest.x;
+        state = lowest.state;
+      }
       if (!relax(bed, container, Vpl_committed, state, pass)) return false;
       acceleration = StaggerAcceleration();
       checking = true;
@@ -326,6 +337,7 @@ class IncrementSolver {
       }
       measure(container, totals_, r, a.row);
       a.row.stagger_change = up.change;
+      if (r.residual_ratio < lowest.residual_ratio) lowest = {r.residual_ratio, bed.x, state};
       if (options_.stagger == Stagger::Lagged ||
           (up.change <= options_.stagger_tol && r.residual_ratio <= options_.tolerance)) {
         a.ok = true;
@@ -365,34 +377,53 @@ class IncrementSolver {
     }
   }
 
-  // The relaxation's outcome is written on the progress stream either way.
+  // The relaxation in stages: FIRE to the residual ratio where consistent Newton starts, Newton
+  // from there (quadratic where FIRE converges linearly: measured on the demo, FIRE crept from
+  // 6e-4 to 5e-3 and back over thousands of steps), and, if Newton fails, FIRE on to a goal ten
+  // times lower (as the stagger retries Newton), down to the tolerance. Each stage's outcome is
+  // written on the progress stream.
   bool relax(Bed& bed, const Container& container, const std::vector<double>& Vpl_committed,
              ParticleState& state, int pass) {
-    const auto t0 = Clock::now();
-    ConsistentRelaxationOptions o;
-    o.target = kNewtonMargin * options_.tolerance;
-    o.max_steps = options_.consistent_relaxation;
-    o.progress = options_.progress;
-    o.progress_seconds = kPassProgressSeconds;
-    const ConsistentRelaxationSummary s =
-        relax_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
-                         force_floor(options_.tolerance) * fallback_force(), o);
+    const double target = kNewtonMargin * options_.tolerance;
+    double goal = std::max(target, options_.consistent_newton);
+    int steps_left = options_.consistent_relaxation;
     ++summary_.consistent_relaxations;
-    summary_.consistent_relaxations_converged += s.converged;
-    summary_.consistent_relaxation_steps += s.steps;
-    summary_.seconds_tessellation += s.seconds_tessellation;
-    summary_.seconds_geometry += s.seconds_geometry;
-    summary_.tessellations += s.state_updates;
-    summary_.cells_exact += s.state_updates * bed.size();
-    if (options_.progress) {
-      std::ostringstream seconds;
-      seconds << std::fixed << std::setprecision(2) << seconds_since(t0);
-      *options_.progress << "ets:   consistent relaxation from residual ratio "
-                         << fmt(s.start_residual_ratio) << " (pass " << pass << ") "
-                         << (s.converged ? "converged" : "did not converge") << ": " << s.message
-                         << "; " << s.steps << " steps, " << seconds.str() << " s" << std::endl;
+    while (steps_left > 0) {
+      const auto t0 = Clock::now();
+      ConsistentRelaxationOptions o;
+      o.target = goal;
+      o.max_steps = steps_left;
+      o.progress = options_.progress;
+      o.progress_seconds = kPassProgressSeconds;
+      const ConsistentRelaxationSummary s =
+          relax_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
+                           force_floor(options_.tolerance) * fallback_force(), o);
+      steps_left -= s.steps;
+      summary_.consistent_relaxation_steps += s.steps;
+      summary_.seconds_tessellation += s.seconds_tessellation;
+      summary_.seconds_geometry += s.seconds_geometry;
+      summary_.tessellations += s.state_updates;
+      summary_.cells_exact += s.state_updates * bed.size();
+      if (options_.progress) {
+        std::ostringstream seconds;
+        seconds << std::fixed << std::setprecision(2) << seconds_since(t0);
+        *options_.progress << "ets:   consistent relaxation from residual ratio "
+                           << fmt(s.start_residual_ratio) << " (pass " << pass << ") to "
+                           << fmt(goal) << (s.converged ? " converged" : " did not converge")
+                           << ": " << s.message << "; " << s.steps << " steps, " << seconds.str()
+                           << " s" << std::endl;
+      }
+      if (!s.converged) return false;
+      const bool done = goal <= target ||
+                        (options_.consistent_newton > 0.0 &&
+                         consistent(bed, container, Vpl_committed, state, pass));
+      if (done) {
+        ++summary_.consistent_relaxations_converged;
+        return true;
+      }
+      goal = std::max(target, kNewtonRetry * goal);
     }
-    return s.converged;
+    return false;
   }
 
   // A solve that does not converge is reported on the progress stream (non-convergence is
