@@ -1,0 +1,71 @@
+// The densification wall: 30 of the demo's granules in a die of radius 1.63 mm, restarted at
+// D 0.7438 (tests/data/densification_wall_30.csv, the particles.csv of a run of
+// cases/mcc_die.toml with 30 granules, seed 1, 10 increments to D 0.85, that stopped at its
+// 10th), and compacted to D 0.76 in one increment. There the stagger does not converge in its
+// 50 passes and the increment is cut back; the consistent relaxation (FIRE on the consistent
+// forces, then consistent Newton) finishes the same attempt without a cut-back.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "ets/app/run_case.h"
+#include "ets/io/case_file.h"
+#include "ets/protocol/initial_bed.h"
+
+using namespace ets;
+
+namespace {
+
+const char* kCase =
+    "[container]\nshape = \"cylinder\"\nradius = 1.63e-3\nz_top = 0.0017882815832310339\n"
+    "[particles]\nfile = \"bed.csv\"\n"
+    "[material]\nhardness = 50e6\nbulk_modulus = 7e9\nalpha = 5\nbeta = 3\nporosity = 0.25\n"
+    "densification = true\n"
+    "[loading]\ntarget_solid_fraction = 0.76\nincrements = 1\n"
+    "[solver]\nmethod = \"lbfgs\"\ntolerance = 1e-6\n";
+
+CaseResult compact_with(int relaxation_steps) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "ets_test_densification_wall";
+  fs::create_directories(dir);
+  fs::copy_file(fs::path(ETS_SOURCE_DIR) / "tests/data/densification_wall_30.csv", dir / "bed.csv",
+                fs::copy_options::overwrite_existing);
+  { std::ofstream(dir / "case.toml") << kCase; }
+  const CaseSpec spec = read_case((dir / "case.toml").string(),
+                                  {"solver.consistent_relaxation=" + std::to_string(relaxation_steps)});
+  std::ostringstream progress;
+  CaseResult r = compact_case(spec, make_initial_bed(spec), progress);
+  fs::remove_all(dir);
+  INFO(progress.str());
+  REQUIRE(r.summary.status == "converged");
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("the consistent relaxation passes an increment of the densification wall",
+          "[app][consistent_relaxation]") {
+  const CaseResult without = compact_with(0);
+  const CaseResult with = compact_with(5000);
+  // Without it the stagger fails the whole step (the case exercises the wall) ...
+  CHECK(without.summary.increments_rejected >= 1);
+  CHECK(without.summary.consistent_relaxations == 0);
+  // ... with it the same attempt converges.
+  WARN("consistent relaxation: " << with.summary.consistent_relaxation_steps << " FIRE steps");
+  CHECK(with.summary.increments_rejected == 0);
+  CHECK(with.summary.consistent_relaxations_converged == 1);
+  REQUIRE(with.rows.size() == 1);
+  const CurveRow& row = with.rows.back();
+  CHECK(row.solid_fraction == Approx(0.76).epsilon(1e-12));
+  // §7's test of the accepted state, and the invariant of §6: with no friction, upper and lower
+  // punch carry the same force, to the residual ratio (1e-6 of the mean contact force, a few
+  // granules per punch: 1e-5 of the punch force).
+  CHECK(row.residual_ratio <= 1e-6);
+  CHECK(row.stagger_change <= 1e-6);
+  CHECK(std::abs(row.upper_punch_pressure - row.lower_punch_pressure) <=
+        1e-5 * row.upper_punch_pressure);
+}
