@@ -1,6 +1,8 @@
 #include "ets/protocol/consistent_relaxation.h"
 
+#include <algorithm>
 #include <cassert>
+#include <chrono>
 #include <limits>
 
 #include "ets/protocol/consistent_forces.h"
@@ -18,6 +20,11 @@ constexpr double kDtInitial = 0.03;
 // F holds next to a filling granule (numerics.md, "Where the stagger and Newton stop").
 constexpr double kMaxStep = 5e-3;
 
+using Clock = std::chrono::steady_clock;
+
+// Thrown by the objective once the relaxation's time is up; FIRE lets it through.
+struct TimeUp {};
+
 // F as an Objective for FIRE, which uses forces only: the gradient is −F, the energy a
 // constant 0 (F has no potential; FIRE reads the energy only to test it is finite). The state
 // of the last valid evaluation is kept: FIRE returns that point on every termination.
@@ -25,13 +32,18 @@ class ConsistentObjective : public Objective {
  public:
   ConsistentObjective(const Bed& bed, const Container& c, const Material& m,
                       const std::vector<double>& Vpl, const ParticleState& start,
-                      double length, double floor, ConsistentRelaxationSummary& summary)
+                      double length, double floor, double max_seconds,
+                      ConsistentRelaxationSummary& summary)
       : bed_(bed), container_(c), material_(m), Vpl_(Vpl), length_(length),
-        scale_(m.hardness * length * length), floor_(floor), state_(start), summary_(summary) {}
+        scale_(m.hardness * length * length), floor_(floor), max_seconds_(max_seconds),
+        state_(start), summary_(summary) {}
 
   Eigen::Index size() const override { return 3 * static_cast<Eigen::Index>(bed_.x.size()); }
 
   Evaluation evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) override {
+    if (max_seconds_ > 0.0 &&
+        std::chrono::duration<double>(Clock::now() - start_).count() > max_seconds_)
+      throw TimeUp{};
     ParticleState trial = state_;
     const ConsistentForces c =
         consistent_forces(bed_, positions(z), container_, material_, Vpl_, floor_, trial);
@@ -69,7 +81,8 @@ class ConsistentObjective : public Objective {
   const Container& container_;
   const Material& material_;
   const std::vector<double>& Vpl_;
-  double length_, scale_, floor_;
+  double length_, scale_, floor_, max_seconds_;
+  Clock::time_point start_ = Clock::now();
   ParticleState state_;
   ConsistentRelaxationSummary& summary_;
 };
@@ -86,7 +99,7 @@ ConsistentRelaxationSummary relax_consistent(Bed& bed, const Container& containe
   ConsistentRelaxationSummary summary;
   summary.start_residual_ratio = std::numeric_limits<double>::infinity();
   ConsistentObjective objective(bed, container, material, Vpl_committed, state, length,
-                                force_floor, summary);
+                                force_floor, o.max_seconds, summary);
   FireOptions fire;
   fire.tolerance = o.target;
   fire.max_iterations = o.max_steps;
@@ -95,10 +108,17 @@ ConsistentRelaxationSummary relax_consistent(Bed& bed, const Container& containe
   fire.max_step = kMaxStep;
   const FireMinimizer minimizer(fire);
   Eigen::VectorXd z = objective.scaled(bed.x);
-  const MinimizerSummary s = minimize_showing_progress(
-      minimizer, objective, z, o.target, o.progress,
-      [&] { return "ets:   consistent relaxation of " + std::to_string(bed.size()) + " granules"; },
-      o.progress_seconds);
+  MinimizerSummary s;
+  try {
+    s = minimize_showing_progress(
+        minimizer, objective, z, o.target, o.progress,
+        [&] { return "ets:   consistent relaxation of " + std::to_string(bed.size()) + " granules"; },
+        o.progress_seconds);
+  } catch (const TimeUp&) {
+    summary.steps = std::max(0, summary.state_updates - 1);  // the first update is the start's
+    summary.message = "time limit of " + std::to_string(o.max_seconds) + " s reached";
+    return summary;
+  }
   summary.steps = s.iterations;
   summary.residual_ratio = s.residual_ratio;
   summary.message = s.message;

@@ -393,6 +393,10 @@ class IncrementSolver {
       ConsistentRelaxationOptions o;
       o.target = goal;
       o.max_steps = steps_left;
+      if (options_.max_seconds > 0.0) {
+        o.max_seconds = options_.max_seconds - seconds_since(start_);
+        if (o.max_seconds <= 0.0) return false;
+      }
       o.progress = options_.progress;
       o.progress_seconds = kPassProgressSeconds;
       const ConsistentRelaxationSummary s =

@@ -136,6 +136,18 @@ TEST_CASE("the consistent relaxation reaches Newton's fixed point from a lagged 
 
   ConsistentRelaxationOptions o;
   o.target = 1e-9;
+  {  // Out of time at once: unconverged, and bed and state as they were.
+    ConsistentRelaxationOptions late = o;
+    late.max_seconds = 1e-12;
+    Bed bed = lagged.bed;
+    ParticleState st = lagged.state;
+    const ConsistentRelaxationSummary t = relax_consistent(
+        bed, lagged.box, lagged.material, committed, st, Lattice::kR0, lagged.floor(), late);
+    CHECK_FALSE(t.converged);
+    CHECK_THAT(t.message, Catch::Contains("time limit"));
+    CHECK(bed.x == lagged.bed.x);
+    CHECK(st.R == lagged.state.R);
+  }
   ParticleState state = lagged.state;
   const ConsistentRelaxationSummary s = relax_consistent(
       lagged.bed, lagged.box, lagged.material, committed, state, Lattice::kR0, lagged.floor(), o);

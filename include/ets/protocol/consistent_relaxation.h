@@ -21,6 +21,8 @@ namespace ets {
 struct ConsistentRelaxationOptions {
   double target = 5e-7;  ///< residual ratio to reach (§7), > 0
   int max_steps = 5000;  ///< FIRE steps (one state update each), >= 1
+  /// Wall-time bound, s (0: none): the relaxation stops unconverged at the first step after it.
+  double max_seconds = 0.0;
   /// Once the relaxation has run this long (s), a progress line every as many seconds (null
   /// stream: none).
   std::ostream* progress = nullptr;
