@@ -2,31 +2,52 @@
 
 #include <chrono>
 
+#include "ets/mechanics/potential.h"
+#include "ets/protocol/state_update.h"
+
 namespace ets {
 
-ConsistentForces consistent_forces(const Bed& bed, const std::vector<Vec3>& x,
-                                   const Container& container, const Material& material,
-                                   const std::vector<double>& Vpl_committed, double force_floor,
-                                   ParticleState& state) {
-  ConsistentForces out;
-  if (container.first_outside(x) >= 0) return out;
-  Bed at = bed;
-  at.x = x;
+ScaledConsistentForces::ScaledConsistentForces(const Bed& bed, const Container& container,
+                                               const Material& material,
+                                               const std::vector<double>& Vpl_committed,
+                                               double length, double force_floor)
+    : bed_(bed), container_(container), material_(material), Vpl_(Vpl_committed),
+      length_(length), scale_(material.hardness * length * length), floor_(force_floor) {}
+
+bool ScaledConsistentForces::evaluate(const Eigen::VectorXd& z, ParticleState& state,
+                                      Eigen::VectorXd& F, double& residual_ratio) {
+  Bed at = bed_;
+  at.x = positions(z);
+  if (container_.first_outside(at.x) >= 0) return false;
   ParticleState trial = state;
-  const StateUpdateSummary up = update_state(at, container, material, Vpl_committed, trial, nullptr);
-  out.updated = true;
-  out.seconds_tessellation = up.seconds_tessellation;
-  out.seconds_geometry = up.seconds_radius;
-  if (!up.ok) return out;
+  const StateUpdateSummary up = update_state(at, container_, material_, Vpl_, trial, nullptr);
+  ++state_updates_;
+  seconds_tessellation_ += up.seconds_tessellation;
+  seconds_geometry_ += up.seconds_radius;
+  if (!up.ok) return false;
   const auto t0 = std::chrono::steady_clock::now();
-  PotentialData data{&container, &bed.R0, &trial.R, &trial.P, nullptr, nullptr, nullptr, force_floor};
-  out.potential = evaluate_potential(data, x);
-  out.seconds_geometry +=
+  PotentialData data{&container_, &bed_.R0, &trial.R, &trial.P, nullptr, nullptr, nullptr, floor_};
+  const PotentialResult r = evaluate_potential(data, at.x);
+  seconds_geometry_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!out.potential.valid) return out;
-  out.valid = true;
+  if (!r.valid) return false;
+  F.resize(3 * static_cast<Eigen::Index>(at.x.size()));
+  for (std::size_t i = 0; i < at.x.size(); ++i) F.segment<3>(3 * i) = r.force[i] / scale_;
+  residual_ratio = r.residual_ratio;
   state = std::move(trial);
-  return out;
+  return true;
+}
+
+Eigen::VectorXd ScaledConsistentForces::scaled(const std::vector<Vec3>& x) const {
+  Eigen::VectorXd z(3 * static_cast<Eigen::Index>(x.size()));
+  for (std::size_t i = 0; i < x.size(); ++i) z.segment<3>(3 * i) = x[i] / length_;
+  return z;
+}
+
+std::vector<Vec3> ScaledConsistentForces::positions(const Eigen::VectorXd& z) const {
+  std::vector<Vec3> x(bed_.x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = length_ * z.segment<3>(3 * i);
+  return x;
 }
 
 }  // namespace ets

@@ -30,60 +30,37 @@ struct TimeUp {};
 // of the last valid evaluation is kept: FIRE returns that point on every termination.
 class ConsistentObjective : public Objective {
  public:
-  ConsistentObjective(const Bed& bed, const Container& c, const Material& m,
-                      const std::vector<double>& Vpl, const ParticleState& start,
-                      double length, double floor, double max_seconds,
-                      ConsistentRelaxationSummary& summary)
-      : bed_(bed), container_(c), material_(m), Vpl_(Vpl), length_(length),
-        scale_(m.hardness * length * length), floor_(floor), max_seconds_(max_seconds),
-        state_(start), summary_(summary) {}
+  ConsistentObjective(ScaledConsistentForces& forces, const ParticleState& start,
+                      double max_seconds, ConsistentRelaxationSummary& summary)
+      : forces_(forces), max_seconds_(max_seconds), state_(start), summary_(summary) {}
 
-  Eigen::Index size() const override { return 3 * static_cast<Eigen::Index>(bed_.x.size()); }
+  Eigen::Index size() const override { return 3 * static_cast<Eigen::Index>(forces_.bed().size()); }
 
   Evaluation evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) override {
     if (max_seconds_ > 0.0 &&
         std::chrono::duration<double>(Clock::now() - start_).count() > max_seconds_)
       throw TimeUp{};
-    ParticleState trial = state_;
-    const ConsistentForces c =
-        consistent_forces(bed_, positions(z), container_, material_, Vpl_, floor_, trial);
-    summary_.state_updates += c.updated;
-    summary_.seconds_tessellation += c.seconds_tessellation;
-    summary_.seconds_geometry += c.seconds_geometry;
-    gradient.setZero(size());
     Evaluation e;
-    if (!c.valid) {
+    Eigen::VectorXd F;
+    if (!forces_.evaluate(z, state_, F, e.residual_ratio)) {
+      gradient.setZero(size());
       e.energy = e.residual_ratio = std::numeric_limits<double>::infinity();
       return e;
     }
-    for (std::size_t i = 0; i < bed_.x.size(); ++i)
-      gradient.segment<3>(3 * i) = -c.potential.force[i] / scale_;
-    e.residual_ratio = c.potential.residual_ratio;
-    if (summary_.state_updates == 1) summary_.start_residual_ratio = e.residual_ratio;
-    state_ = std::move(trial);
+    gradient = -F;
+    if (!any_valid_) summary_.start_residual_ratio = e.residual_ratio;
+    any_valid_ = true;
     return e;
   }
 
-  Eigen::VectorXd scaled(const std::vector<Vec3>& x) const {
-    Eigen::VectorXd z(size());
-    for (std::size_t i = 0; i < x.size(); ++i) z.segment<3>(3 * i) = x[i] / length_;
-    return z;
-  }
-  std::vector<Vec3> positions(const Eigen::VectorXd& z) const {
-    std::vector<Vec3> x(bed_.x.size());
-    for (std::size_t i = 0; i < x.size(); ++i) x[i] = length_ * z.segment<3>(3 * i);
-    return x;
-  }
   const ParticleState& state() const { return state_; }
 
  private:
-  const Bed& bed_;
-  const Container& container_;
-  const Material& material_;
-  const std::vector<double>& Vpl_;
-  double length_, scale_, floor_, max_seconds_;
+  ScaledConsistentForces& forces_;
+  double max_seconds_;
   Clock::time_point start_ = Clock::now();
   ParticleState state_;
+  bool any_valid_ = false;
   ConsistentRelaxationSummary& summary_;
 };
 
@@ -98,8 +75,14 @@ ConsistentRelaxationSummary relax_consistent(Bed& bed, const Container& containe
   assert(o.target > 0.0 && o.max_steps >= 1 && length > 0.0);
   ConsistentRelaxationSummary summary;
   summary.start_residual_ratio = std::numeric_limits<double>::infinity();
-  ConsistentObjective objective(bed, container, material, Vpl_committed, state, length,
-                                force_floor, o.max_seconds, summary);
+  ScaledConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor);
+  ConsistentObjective objective(forces, state, o.max_seconds, summary);
+  // The counts of the state updates, however FIRE ends.
+  auto count = [&] {
+    summary.state_updates = forces.state_updates();
+    summary.seconds_tessellation = forces.seconds_tessellation();
+    summary.seconds_geometry = forces.seconds_geometry();
+  };
   FireOptions fire;
   fire.tolerance = o.target;
   fire.max_iterations = o.max_steps;
@@ -107,7 +90,7 @@ ConsistentRelaxationSummary relax_consistent(Bed& bed, const Container& containe
   fire.dt_max = kDtMax;
   fire.max_step = kMaxStep;
   const FireMinimizer minimizer(fire);
-  Eigen::VectorXd z = objective.scaled(bed.x);
+  Eigen::VectorXd z = forces.scaled(bed.x);
   MinimizerSummary s;
   try {
     s = minimize_showing_progress(
@@ -115,15 +98,17 @@ ConsistentRelaxationSummary relax_consistent(Bed& bed, const Container& containe
         [&] { return "ets:   consistent relaxation of " + std::to_string(bed.size()) + " granules"; },
         o.progress_seconds);
   } catch (const TimeUp&) {
+    count();
     summary.steps = std::max(0, summary.state_updates - 1);  // the first update is the start's
     summary.message = "time limit of " + std::to_string(o.max_seconds) + " s reached";
     return summary;
   }
+  count();
   summary.steps = s.iterations;
   summary.residual_ratio = s.residual_ratio;
   summary.message = s.message;
   if (!s.converged()) return summary;
-  bed.x = objective.positions(z);
+  bed.x = forces.positions(z);
   state = objective.state();
   summary.converged = true;
   return summary;

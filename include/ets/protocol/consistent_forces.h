@@ -6,30 +6,52 @@
 // potential, and only methods that use forces alone (Newton–Krylov, FIRE) can solve F = 0.
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "ets/geometry/container.h"
 #include "ets/mechanics/bed.h"
-#include "ets/mechanics/potential.h"
 #include "ets/model/material.h"
-#include "ets/protocol/state_update.h"
 
 namespace ets {
 
-struct ConsistentForces {
-  /// false: a centre outside the container, an empty cell, or a centre outside its own cell;
-  /// the other fields are then meaningless.
-  bool valid = false;
-  bool updated = false;       ///< the state update ran (one CGAL tessellation)
-  PotentialResult potential;  ///< forces and residual ratio of x with its state S(x)
-  double seconds_tessellation = 0.0, seconds_geometry = 0.0;
-};
+/// F in the variables of a solver on it: z = x / length (length = R̄0) and F / (H̄·length²) per
+/// component, so that positions and forces are O(1). Exact cells at every update (no
+/// VolumeCache): F must be a function of x alone. The references must outlive this object.
+class ScaledConsistentForces {
+ public:
+  /// `Vpl_committed`: the last converged increment's Vpl (§3); `force_floor`:
+  /// PotentialData::force_floor (N).
+  ScaledConsistentForces(const Bed& bed, const Container& container, const Material& material,
+                         const std::vector<double>& Vpl_committed, double length,
+                         double force_floor);
 
-/// F at positions `x` of `bed`'s granules. `state` holds the R guesses of the update on entry
-/// and S(x) on a valid return (unchanged otherwise). `Vpl_committed` is the last converged
-/// increment's Vpl (§3), `force_floor` PotentialData::force_floor (N). Exact cells (no
-/// VolumeCache): F must be a function of x alone.
-ConsistentForces consistent_forces(const Bed& bed, const std::vector<Vec3>& x,
-                                   const Container& container, const Material& material,
-                                   const std::vector<double>& Vpl_committed, double force_floor,
-                                   ParticleState& state);
+  /// F at z, and its residual ratio. `state` holds the R guesses of the update on entry and
+  /// S(x) on a true return (unchanged otherwise). false: a centre outside the container, an
+  /// empty cell, or a centre outside its own cell.
+  bool evaluate(const Eigen::VectorXd& z, ParticleState& state, Eigen::VectorXd& F,
+                double& residual_ratio);
+
+  Eigen::VectorXd scaled(const std::vector<Vec3>& x) const;
+  std::vector<Vec3> positions(const Eigen::VectorXd& z) const;
+
+  const Bed& bed() const { return bed_; }
+  const Container& container() const { return container_; }
+  double length() const { return length_; }
+  double force_scale() const { return scale_; }  ///< H̄·length², N
+  double force_floor() const { return floor_; }
+
+  int state_updates() const { return state_updates_; }  ///< CGAL tessellations so far
+  double seconds_tessellation() const { return seconds_tessellation_; }
+  double seconds_geometry() const { return seconds_geometry_; }  ///< R solves and forces
+
+ private:
+  const Bed& bed_;
+  const Container& container_;
+  const Material& material_;
+  const std::vector<double>& Vpl_;
+  double length_, scale_, floor_;
+  int state_updates_ = 0;
+  double seconds_tessellation_ = 0.0, seconds_geometry_ = 0.0;
+};
 
 }  // namespace ets
