@@ -273,7 +273,14 @@ class IncrementSolver {
         bed.x = lowest.x;
         state = lowest.state;
       }
-      if (!relax(bed, container, Vpl_committed, state, pass)) return false;
+      if (!relax(bed, container, Vpl_committed, state, pass)) {
+        if (options_.max_seconds > 0.0 && seconds_since(start_) > options_.max_seconds) {
+          a.timed_out = true;
+          a.message = "time limit of " + fmt(options_.max_seconds) +
+                      " s reached in the consistent relaxation of pass " + std::to_string(pass);
+        }
+        return false;
+      }
       acceleration = StaggerAcceleration();
       checking = true;
       return true;
@@ -307,9 +314,10 @@ class IncrementSolver {
       // its updated state.
       if (!s.converged() && !(s.residual_ratio <= options_.tolerance)) {
         if (rescue(pass)) continue;
-        a.message = std::string("minimiser: ") + to_string(s.termination) + " (" + s.message +
-                    "), residual ratio " + fmt(s.residual_ratio) + " in pass " + std::to_string(pass) +
-                    (relaxed ? "; the consistent relaxation did not converge" : "");
+        if (!a.timed_out)
+          a.message = std::string("minimiser: ") + to_string(s.termination) + " (" + s.message +
+                      "), residual ratio " + fmt(s.residual_ratio) + " in pass " +
+                      std::to_string(pass) + (relaxed ? kRelaxationFailed : "");
         return a;
       }
       if (const int i = container.first_outside(bed.x); i >= 0) {
@@ -352,11 +360,12 @@ class IncrementSolver {
       }
       if (pass >= options_.max_passes || pass - best_pass >= kStagnantPasses) {
         if (rescue(pass)) continue;
-        a.message = "stagger did not converge in " + std::to_string(pass) +
-                    " passes: change " + fmt(up.change) + ", volume change " +
-                    fmt(up.volume_change) + " (best " + fmt(best_change) +
-                    " in pass " + std::to_string(best_pass) + "), residual ratio " +
-                    fmt(r.residual_ratio) + (relaxed ? "; the consistent relaxation did not converge" : "");
+        if (!a.timed_out)
+          a.message = "stagger did not converge in " + std::to_string(pass) +
+                      " passes: change " + fmt(up.change) + ", volume change " +
+                      fmt(up.volume_change) + " (best " + fmt(best_change) + " in pass " +
+                      std::to_string(best_pass) + "), residual ratio " + fmt(r.residual_ratio) +
+                      (relaxed ? kRelaxationFailed : "");
         return a;
       }
       if (options_.consistent_newton > 0.0 && loaded && punch_force == 0.0 &&
@@ -523,6 +532,8 @@ class IncrementSolver {
   // A consistent Newton solve that did not converge is tried again in the same attempt only
   // from a state this much closer (each try costs tens of state updates).
   static constexpr double kNewtonRetry = 0.1;
+  // The end of a failed attempt's message when the consistent relaxation ran in it.
+  static constexpr const char* kRelaxationFailed = "; the consistent relaxation did not converge";
   // Newton solves to this share of the tolerance, as the passes do (run_case.cpp's margin):
   // the stagger's checking pass and update then leave the residual below the tolerance.
   static constexpr double kNewtonMargin = 0.5;
