@@ -259,6 +259,7 @@ class IncrementSolver {
     // stagger stopped. Converged, the next pass and update check it as after consistent Newton.
     // It starts from the updated state of lowest residual ratio in the attempt, if any: where
     // the stagger diverges, its last state can be far worse (measured: 6.3 against 0.04).
+    const bool may_relax = options_.consistent_relaxation > 0 && loaded && punch_force == 0.0;
     bool relaxed = false;
     struct Lowest {
       double residual_ratio = std::numeric_limits<double>::infinity();
@@ -266,8 +267,7 @@ class IncrementSolver {
       ParticleState state;
     } lowest;
     auto rescue = [&](int pass) {
-      if (relaxed || options_.consistent_relaxation == 0 || !loaded || punch_force != 0.0)
-        return false;
+      if (relaxed || !may_relax) return false;
       relaxed = true;
       if (lowest.x.size() == bed.x.size()) {
         bed.x = lowest.x;
@@ -345,7 +345,8 @@ class IncrementSolver {
       }
       measure(container, totals_, r, a.row);
       a.row.stagger_change = up.change;
-      if (r.residual_ratio < lowest.residual_ratio) lowest = {r.residual_ratio, bed.x, state};
+      if (may_relax && r.residual_ratio < lowest.residual_ratio)
+        lowest = {r.residual_ratio, bed.x, state};
       if (options_.stagger == Stagger::Lagged ||
           (up.change <= options_.stagger_tol && r.residual_ratio <= options_.tolerance)) {
         a.ok = true;
