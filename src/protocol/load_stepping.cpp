@@ -387,6 +387,20 @@ class IncrementSolver {
     }
   }
 
+  // The state updates of a consistent solve (each a whole CGAL tessellation) in the totals.
+  void count_state_updates(int updates, double seconds_tessellation, double seconds_geometry,
+                           int particles) {
+    summary_.seconds_tessellation += seconds_tessellation;
+    summary_.seconds_geometry += seconds_geometry;
+    summary_.tessellations += updates;
+    summary_.cells_exact += updates * particles;
+  }
+  static std::string seconds_text(Clock::time_point t0) {
+    std::ostringstream seconds;
+    seconds << std::fixed << std::setprecision(2) << seconds_since(t0);
+    return seconds.str();
+  }
+
   // The relaxation in stages: FIRE to the residual ratio where consistent Newton starts, Newton
   // from there (quadratic where FIRE converges linearly: measured on the demo, FIRE crept from
   // 6e-4 to 5e-3 and back over thousands of steps), and, if Newton fails, FIRE on to a goal ten
@@ -414,19 +428,13 @@ class IncrementSolver {
                            force_floor(options_.tolerance) * fallback_force(), o);
       steps_left -= s.steps;
       summary_.consistent_relaxation_steps += s.steps;
-      summary_.seconds_tessellation += s.seconds_tessellation;
-      summary_.seconds_geometry += s.seconds_geometry;
-      summary_.tessellations += s.state_updates;
-      summary_.cells_exact += s.state_updates * bed.size();
-      if (options_.progress) {
-        std::ostringstream seconds;
-        seconds << std::fixed << std::setprecision(2) << seconds_since(t0);
+      count_state_updates(s.state_updates, s.seconds_tessellation, s.seconds_geometry, bed.size());
+      if (options_.progress)
         *options_.progress << "ets:   consistent relaxation from residual ratio "
                            << fmt(s.start_residual_ratio) << " (pass " << pass << ") to "
                            << fmt(goal) << (s.converged ? " converged" : " did not converge")
-                           << ": " << s.message << "; " << s.steps << " steps, " << seconds.str()
-                           << " s" << std::endl;
-      }
+                           << ": " << s.message << "; " << s.steps << " steps, "
+                           << seconds_text(t0) << " s" << std::endl;
       if (!s.converged) return false;
       const bool done = goal <= target ||
                         (options_.consistent_newton > 0.0 &&
@@ -454,20 +462,14 @@ class IncrementSolver {
                          force_floor(options_.tolerance) * fallback_force(), o);
     ++summary_.consistent_newton_runs;
     summary_.consistent_newton_converged += s.converged;
-    summary_.seconds_tessellation += s.seconds_tessellation;
-    summary_.seconds_geometry += s.seconds_geometry;
     summary_.seconds_minimisation += s.seconds_factorization;
     summary_.seconds_factorization += s.seconds_factorization;
-    summary_.tessellations += s.state_updates;
-    summary_.cells_exact += s.state_updates * bed.size();
-    if (!s.converged && options_.progress) {
-      std::ostringstream seconds;
-      seconds << std::fixed << std::setprecision(2) << seconds_since(t0);
+    count_state_updates(s.state_updates, s.seconds_tessellation, s.seconds_geometry, bed.size());
+    if (!s.converged && options_.progress)
       *options_.progress << "ets:   consistent Newton from residual ratio " << fmt(s.residual_ratio)
                          << " (pass " << pass << ") did not converge: " << s.message << "; "
                          << s.steps << " steps, " << s.state_updates << " state updates, "
-                         << seconds.str() << " s" << std::endl;
-    }
+                         << seconds_text(t0) << " s" << std::endl;
     return s.converged;
   }
 
