@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "ets/geometry/disc_polygon.h"
-#include "ets/geometry/polyhedron.h"
 
 namespace ets {
 namespace {
@@ -40,30 +39,85 @@ ClippedBall closed_form(double R, const std::vector<const ClipPlane*>& cut) {
   return out;
 }
 
+// The face polygon of plane f in f's coordinates (y = h_f n_f + u e1 + v e2): a square around
+// the disc of radius rho, cut by the half-plane a u + b v <= c of every other plane g, with
+// a = n_g·e1, b = n_g·e2 and c = h_g − h_f n_f·n_g. This is the face of the polyhedron ∩ the
+// disc's square, so disc ∩ polygon is the face Γ_f; lines that miss the disc are left out. Points closer than kOnLine·R to a line count
+// as on it. Where a plane g coincides with f over the whole polygon (every vertex on its
+// line), the face belongs to the plane listed first, as when the planes clip a polyhedron in
+// turn. Sutherland–Hodgman on each line; a crossing is evaluated from its inside end.
+void face_polygon(std::size_t f, const std::vector<const ClipPlane*>& cut, double R, double rho,
+                  const Vec3& e1, const Vec3& e2, std::vector<Vec2>& loop,
+                  std::vector<Vec2>& scratch, std::vector<double>& d) {
+  constexpr double kOnLine = 1e-12;
+  constexpr double kClear = 1.0 + 1e-9;  // clear by far more than rounding
+  const double tol = kOnLine * R;
+  const ClipPlane& pf = *cut[f];
+  const double s = 2.0 * rho;  // the square's edges stay well clear of the disc's rim
+  loop.assign({Vec2(-s, -s), Vec2(s, -s), Vec2(s, s), Vec2(-s, s)});
+  for (std::size_t g = 0; g < cut.size() && !loop.empty(); ++g) {
+    if (g == f) continue;
+    const ClipPlane& pg = *cut[g];
+    const double a = pg.n.dot(e1), b = pg.n.dot(e2), c = pg.h - pf.h * pf.n.dot(pg.n);
+    // A line clear of the disc (distance c / |(a, b)| > rho, the disc on its inner side; c above
+    // the tolerance, so never a coincident plane) cuts only the square's corners, outside the
+    // disc: Γ_f is the same without it.
+    if (c > tol && c * c > kClear * rho * rho * (a * a + b * b)) continue;
+    bool any_in = false, any_out = false;
+    d.resize(loop.size());
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      const double e = a * loop[k].x() + b * loop[k].y() - c;
+      d[k] = std::abs(e) <= tol ? 0.0 : e;
+      any_in |= d[k] < 0.0;
+      any_out |= d[k] > 0.0;
+    }
+    if (!any_out && (any_in || g > f)) continue;
+    if (!any_in) {
+      loop.clear();
+      break;
+    }
+    scratch.clear();
+    const std::size_t m = loop.size();
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t l = (k + 1) % m;
+      if (d[k] <= 0.0) scratch.push_back(loop[k]);
+      if ((d[k] < 0.0 && d[l] > 0.0) || (d[k] > 0.0 && d[l] < 0.0)) {
+        const bool k_in = d[k] < 0.0;
+        const Vec2& in = k_in ? loop[k] : loop[l];
+        const Vec2& out = k_in ? loop[l] : loop[k];
+        const double din = k_in ? d[k] : d[l], dout = k_in ? d[l] : d[k];
+        scratch.push_back(in + (din / (din - dout)) * (out - in));
+      }
+    }
+    loop.swap(scratch);
+  }
+}
+
 ClippedBall exact(double R, const std::vector<const ClipPlane*>& cut) {
   ClippedBall out;
   out.impinged = true;
-  // The ball lies inside the cube [−2R, 2R]³; its faces (tagged kBoundingFaceId) never touch it.
-  ConvexPolyhedron poly = ConvexPolyhedron::box(Vec3::Constant(-2.0 * R), Vec3::Constant(2.0 * R));
-  for (const ClipPlane* p : cut) poly.clip(*p);
-
   double sum_solid = 0.0;
-  std::vector<Vec2> loop;
-  for (const PolyFace& face : poly.faces()) {
-    if (face.id == kBoundingFaceId) continue;
-    const double rho2 = R * R - face.h * face.h;
+  std::vector<Vec2> loop, scratch;
+  std::vector<double> d;
+  loop.reserve(16);
+  scratch.reserve(16);
+  d.reserve(16);
+  for (std::size_t f = 0; f < cut.size(); ++f) {
+    const ClipPlane& p = *cut[f];
+    const double rho2 = R * R - p.h * p.h;
     if (rho2 <= 0.0) continue;
+    const double rho = std::sqrt(rho2);
     Vec3 e1, e2;
-    plane_basis(face.n, e1, e2);
-    loop.clear();
-    for (const Vec3& v : face.vertices) loop.emplace_back(v.dot(e1), v.dot(e2));
-    const DiscPolygonResult dp = disc_polygon(std::sqrt(rho2), face.h, loop);
+    plane_basis(p.n, e1, e2);
+    face_polygon(f, cut, R, rho, e1, e2, loop, scratch, d);
+    if (loop.size() < 3) continue;
+    const DiscPolygonResult dp = disc_polygon(rho, p.h, loop);
     if (dp.area <= 0.0) continue;
     // The cone over Γ_f, removed from the ball's sector of the same solid angle.
-    out.removed_volume += (R * R * R * dp.solid_angle - face.h * dp.area) / 3.0;
+    out.removed_volume += (R * R * R * dp.solid_angle - p.h * dp.area) / 3.0;
     sum_solid += dp.solid_angle;
-    out.faces.push_back({face.id, face.n, face.h, dp.area,
-                         face.h * face.n + dp.centroid.x() * e1 + dp.centroid.y() * e2});
+    out.faces.push_back({p.id, p.n, p.h, dp.area,
+                         p.h * p.n + dp.centroid.x() * e1 + dp.centroid.y() * e2});
   }
   out.free_area = R * R * (4.0 * M_PI - sum_solid);
   out.volume = ball_volume(R) - out.removed_volume;

@@ -31,11 +31,11 @@ struct BoundaryIntegrals {
     // rounding of coincident points (a vertex on the circle), not a full turn.
     double dtheta = std::atan2(cross(from, to), from.dot(to));
     if (dtheta < 0.0) dtheta = dtheta > -1e-10 ? 0.0 : dtheta + 2.0 * M_PI;
-    const double ta = std::atan2(from.y(), from.x());
-    const double tb = ta + dtheta;
     area += 0.5 * rho * rho * dtheta;
-    const double c = rho * rho * rho / 3.0;
-    moment += Vec2(c * (std::sin(tb) - std::sin(ta)), c * (std::cos(ta) - std::cos(tb)));
+    // ∫ over the arc of (x, y) dA = (ρ³/3)(sin θb − sin θa, cos θa − cos θb), and both ends lie
+    // on the circle: (cos θ, sin θ) = p/ρ.
+    const double c = rho * rho / 3.0;
+    moment += Vec2(c * (to.y() - from.y()), c * (from.x() - to.x()));
     solid_angle += dtheta * (1.0 - h / R);
   }
 };

@@ -1,9 +1,12 @@
 // The densification wall: 30 of the demo's granules in a die of radius 1.63 mm, restarted at
 // D 0.7438 (tests/data/densification_wall_30.csv, the particles.csv of a run of
 // cases/mcc_die.toml with 30 granules, seed 1, 10 increments to D 0.85, that stopped at its
-// 10th), and compacted to D 0.76 in one increment. There the stagger does not converge in its
-// 50 passes and the increment is cut back; the consistent relaxation (FIRE on the consistent
-// forces, then consistent Newton) finishes the same attempt without a cut-back.
+// 10th), and compacted to D 0.78 in one increment. There the stagger stagnates (no new lowest
+// change in 20 passes, at changes of 1e-4–1e-3) in the first attempt and in all five
+// cut-backs; the consistent relaxation (FIRE on the consistent forces, then consistent
+// Newton) finishes the first attempt. Whether a stagger converges at the wall depends on its
+// path (to D 0.765 and 0.775 it converges, to 0.77 it fails), so a change of rounding can move
+// the case; to D 0.78 it fails at all six step sizes, the firmest failure of those tried.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -25,7 +28,7 @@ const char* kCase =
     "[particles]\nfile = \"bed.csv\"\n"
     "[material]\nhardness = 50e6\nbulk_modulus = 7e9\nalpha = 5\nbeta = 3\nporosity = 0.25\n"
     "densification = true\n"
-    "[loading]\ntarget_solid_fraction = 0.76\nincrements = 1\n"
+    "[loading]\ntarget_solid_fraction = 0.78\nincrements = 1\n"
     "[solver]\nmethod = \"lbfgs\"\ntolerance = 1e-6\n";
 
 CaseResult compact_with(int relaxation_steps) {
@@ -41,7 +44,6 @@ CaseResult compact_with(int relaxation_steps) {
   CaseResult r = compact_case(spec, make_initial_bed(spec), progress);
   fs::remove_all(dir);
   INFO(progress.str());
-  REQUIRE(r.summary.status == "converged");
   return r;
 }
 
@@ -51,16 +53,17 @@ TEST_CASE("the consistent relaxation passes an increment of the densification wa
           "[app][consistent_relaxation]") {
   const CaseResult without = compact_with(0);
   const CaseResult with = compact_with(5000);
-  // Without it the stagger fails the whole step (the case exercises the wall) ...
+  // Without it the stagger fails the first attempt (the case exercises the wall) ...
   CHECK(without.summary.increments_rejected >= 1);
   CHECK(without.summary.consistent_relaxations == 0);
   // ... with it the same attempt converges.
   WARN("consistent relaxation: " << with.summary.consistent_relaxation_steps << " FIRE steps");
+  REQUIRE(with.summary.status == "converged");
   CHECK(with.summary.increments_rejected == 0);
   CHECK(with.summary.consistent_relaxations_converged == 1);
   REQUIRE(with.rows.size() == 1);
   const CurveRow& row = with.rows.back();
-  CHECK(row.solid_fraction == Approx(0.76).epsilon(1e-12));
+  CHECK(row.solid_fraction == Approx(0.78).epsilon(1e-12));
   // §7's test of the accepted state, and the invariant of §6: with no friction, upper and lower
   // punch carry the same force, to the residual ratio (1e-6 of the mean contact force, a few
   // granules per punch: 1e-5 of the punch force).

@@ -44,7 +44,7 @@ void same_rows(const ets::CaseResult& a, const ets::CaseResult& b) {
 }  // namespace
 
 TEST_CASE("skip: the Verlet list gives the bits of a grid per evaluation", "[app][skips]") {
-  const ets::CaseResult on = run({"solver.neighbor_skin=0.3"});
+  const ets::CaseResult on = run({"solver.neighbor_skin=0.5"});
   const ets::CaseResult off = run({"solver.neighbor_skin=0"});
   same_rows(on, off);
   CHECK(off.summary.neighbor_builds == 0);

@@ -3,8 +3,11 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <map>
 
 #include "ets/geometry/ball_clip.h"
+#include "ets/geometry/disc_polygon.h"
+#include "ets/geometry/polyhedron.h"
 #include "support/approx.h"
 
 using namespace ets;
@@ -40,6 +43,30 @@ double monte_carlo_volume(double R, const std::vector<ClipPlane>& planes, int sa
   const double box = 8 * R * R * R, f = static_cast<double>(hits) / samples;
   standard_error = box * std::sqrt(f * (1 - f) / samples);
   return box * f;
+}
+
+// Γ_f areas by plane id and the clipped volume from a ConvexPolyhedron cut in 3D: the box
+// [−2R, 2R]³ clipped by every plane, each face's polygon ∩ its disc. An independent
+// construction of the shape clip_ball builds from 2D face polygons.
+std::map<int, double> polyhedron_faces(double R, const std::vector<ClipPlane>& planes,
+                                       double& volume) {
+  ConvexPolyhedron poly = ConvexPolyhedron::box(Vec3::Constant(-2 * R), Vec3::Constant(2 * R));
+  for (const ClipPlane& p : planes)
+    if (p.h < R) poly.clip(p);
+  std::map<int, double> area;
+  double removed = 0;
+  for (const PolyFace& f : poly.faces()) {
+    if (f.id == kBoundingFaceId || f.h >= R) continue;
+    const Vec3 e1 = f.n.unitOrthogonal(), e2 = f.n.cross(e1);
+    std::vector<Vec2> loop;
+    for (const Vec3& v : f.vertices) loop.emplace_back(v.dot(e1), v.dot(e2));
+    const DiscPolygonResult dp = disc_polygon(std::sqrt(R * R - f.h * f.h), f.h, loop);
+    if (dp.area <= 0) continue;
+    area[f.id] = dp.area;
+    removed += (R * R * R * dp.solid_angle - f.h * dp.area) / 3;
+  }
+  volume = 4 * M_PI * R * R * R / 3 - removed;
+  return area;
 }
 
 }  // namespace
@@ -149,4 +176,43 @@ TEST_CASE("a filled cell: the ball at the circumradius is the polyhedron", "[geo
     CHECK(f.area == Approx(4 * a * a).epsilon(1e-12));
     CHECK((f.centroid - a * f.n).norm() < 1e-12);
   }
+}
+
+TEST_CASE("the exact path's face polygons agree with a polyhedron clipped in 3D",
+          "[geometry][ball_clip]") {
+  // Random cells of 8–16 planes at 0.55–1.05 R (first contact to nearly filled). Both
+  // constructions are exact up to rounding in O(1) coordinates, and the vertices closer than
+  // 1e-12·size to a plane snap onto it in both: areas and volumes agree to 1e-10 relative.
+  constexpr double kAgree = 1e-10;
+  std::mt19937_64 rng(23);
+  int impinged = 0;
+  for (int cell = 0; cell < 200; ++cell) {
+    std::vector<ClipPlane> planes;
+    const int m = 8 + static_cast<int>(rng() % 9);
+    for (int k = 0; k < m; ++k)
+      planes.push_back({ets::test::random_unit(rng), uniform(rng, 0.55, 1.05), k});
+    const auto b = clip_ball(1.0, planes);
+    if (!b.impinged) continue;
+    ++impinged;
+    double volume = 0;
+    const auto reference = polyhedron_faces(1.0, planes, volume);
+    CHECK(b.volume == Approx(volume).epsilon(kAgree));
+    REQUIRE(b.faces.size() == reference.size());
+    for (const FaceContact& f : b.faces) {
+      REQUIRE(reference.count(f.id) == 1);
+      CHECK(f.area == Approx(reference.at(f.id)).epsilon(kAgree));
+    }
+  }
+  CHECK(impinged > 150);  // the sample does exercise the exact path
+}
+
+TEST_CASE("a plane given twice makes one face", "[geometry][ball_clip]") {
+  std::mt19937_64 rng(3);
+  auto planes = jittered_cube(rng, 0.7, 0.05);
+  const auto once = clip_ball(1.0, planes);
+  planes.push_back({planes[2].n, planes[2].h, 99});
+  const auto twice = clip_ball(1.0, planes);
+  CHECK(twice.volume == Approx(once.volume).epsilon(1e-14));
+  CHECK(twice.faces.size() == once.faces.size());
+  for (const FaceContact& f : twice.faces) CHECK(f.id != 99);  // the plane listed first keeps it
 }
