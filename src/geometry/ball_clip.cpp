@@ -93,10 +93,19 @@ void face_polygon(std::size_t f, const std::vector<const ClipPlane*>& cut, doubl
   }
 }
 
+// vol(Ω) by the divergence theorem about the centre, ∮ y·ν dA / 3 = (R·A_free + Σ h_f S_f)/3,
+// and A_free by Gauss's theorem on ∂Ω: its solid angle seen from the centre, 4π when the centre
+// is inside Ω and 0 when it is not, is A_free/R² plus the signed solid angles Ω_f of the faces
+// (negative for a face with h_f < 0, seen from behind). So A_free = R²(4π χ − Σ Ω_f), with χ = 1
+// when every h_f >= 0, and the shape is exact for a centre outside its cell or its container.
 ClippedBall exact(double R, const std::vector<const ClipPlane*>& cut) {
+  // A face within this of the centre is seen from this height, on its inner side: the limit of
+  // its solid angle as h → 0+ (at h = 0 the fan of triangles about the centre's foot degenerates).
+  constexpr double kOnPlane = 1e-14;
   ClippedBall out;
   out.impinged = true;
   double sum_solid = 0.0;
+  bool centre_inside = true;
   std::vector<Vec2> loop, scratch;
   std::vector<double> d;
   loop.reserve(16);
@@ -104,6 +113,7 @@ ClippedBall exact(double R, const std::vector<const ClipPlane*>& cut) {
   d.reserve(16);
   for (std::size_t f = 0; f < cut.size(); ++f) {
     const ClipPlane& p = *cut[f];
+    centre_inside = centre_inside && p.h >= 0.0;
     const double rho2 = R * R - p.h * p.h;
     if (rho2 <= 0.0) continue;
     const double rho = std::sqrt(rho2);
@@ -111,15 +121,18 @@ ClippedBall exact(double R, const std::vector<const ClipPlane*>& cut) {
     plane_basis(p.n, e1, e2);
     face_polygon(f, cut, R, rho, e1, e2, loop, scratch, d);
     if (loop.size() < 3) continue;
-    const DiscPolygonResult dp = disc_polygon(rho, p.h, loop);
+    // The solid angle of Γ_f seen from −h is minus that seen from h (a mirror image).
+    const DiscPolygonResult dp = disc_polygon(rho, std::max(std::abs(p.h), kOnPlane * R), loop);
     if (dp.area <= 0.0) continue;
+    const double solid_angle = p.h < 0.0 ? -dp.solid_angle : dp.solid_angle;
     // The cone over Γ_f, removed from the ball's sector of the same solid angle.
-    out.removed_volume += (R * R * R * dp.solid_angle - p.h * dp.area) / 3.0;
-    sum_solid += dp.solid_angle;
+    out.removed_volume += (R * R * R * solid_angle - p.h * dp.area) / 3.0;
+    sum_solid += solid_angle;
     out.faces.push_back({p.id, p.n, p.h, dp.area,
                          p.h * p.n + dp.centroid.x() * e1 + dp.centroid.y() * e2});
   }
-  out.free_area = R * R * (4.0 * M_PI - sum_solid);
+  if (!centre_inside) out.removed_volume += ball_volume(R);
+  out.free_area = R * R * ((centre_inside ? 4.0 * M_PI : 0.0) - sum_solid);
   out.volume = ball_volume(R) - out.removed_volume;
   return out;
 }
@@ -134,22 +147,15 @@ double cap_volume(double R, double h) {
 ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes, bool closed_form_caps) {
   std::vector<const ClipPlane*> cut;
   cut.reserve(planes.size());
-  bool centre_outside = false;
   for (const ClipPlane& p : planes) {
-    if (p.h <= -R) return ClippedBall{true, false, 0.0, ball_volume(R), 0.0, {}};
+    if (p.h <= -R) return ClippedBall{false, 0.0, ball_volume(R), 0.0, {}};
     if (p.h >= R) continue;
     cut.push_back(&p);
-    centre_outside = centre_outside || p.h <= 0.0;
   }
-  if (!closed_form_caps && !centre_outside && !cut.empty()) return exact(R, cut);
+  if (!closed_form_caps && !cut.empty()) return exact(R, cut);
   for (std::size_t a = 0; a < cut.size(); ++a)
     for (std::size_t b = a + 1; b < cut.size(); ++b)
-      if (caps_meet(*cut[a], *cut[b], R)) {
-        if (!centre_outside) return exact(R, cut);
-        ClippedBall invalid;
-        invalid.valid = false;
-        return invalid;
-      }
+      if (caps_meet(*cut[a], *cut[b], R)) return exact(R, cut);
   return closed_form(R, cut);
 }
 

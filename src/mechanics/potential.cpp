@@ -82,11 +82,13 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       if (i > first_invalid.load(std::memory_order_relaxed)) continue;
       // A centre beyond a wall is no configuration of the model (a ball there loses its volume
       // and, under a body force, would fall without bound): not valid, so line searches back off.
+      // (Tried, session 12: Π of the ball cut by the wall at h < 0, finite and smooth across the
+      // wall; at D 0.82 the frozen passes then found minima beyond the punches; docs/model.md.)
       const bool inside = data.container->contains(x[i]);
       const bool separate = inside && contacts.planes(i, planes);
       const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes, data.cap_fast_path) : ClippedBall{};
       Slot& s = slots[i];
-      if (!separate || !ball.valid) {
+      if (!separate) {
         s.ok = false;
         lower_to(first_invalid, i);
         continue;

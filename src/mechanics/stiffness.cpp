@@ -81,8 +81,7 @@ void cap_blocks(const PotentialData& data, const std::vector<Vec3>& x, int i,
 // The forces particle i's faces put on its local particles, at positions x with x_i's planes
 // rebuilt from the ids of `base`.
 Eigen::VectorXd local_forces(const PotentialData& data, const std::vector<Vec3>& x, int i,
-                             const std::vector<ClipPlane>& base, const std::vector<int>& L,
-                             bool& valid) {
+                             const std::vector<ClipPlane>& base, const std::vector<int>& L) {
   const Vec3& xi = x[i];
   std::vector<ClipPlane> planes;
   for (const ClipPlane& p : base)
@@ -90,8 +89,6 @@ Eigen::VectorXd local_forces(const PotentialData& data, const std::vector<Vec3>&
   data.container->wall_planes(xi, std::numeric_limits<double>::infinity(), planes);
   const ClippedBall ball = clip_ball((*data.R)[i], planes, data.cap_fast_path);
   Eigen::VectorXd F = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(L.size()));
-  valid = ball.valid;
-  if (!valid) return F;
   std::vector<FaceTerm> terms;
   particle_forces(ball, xi, x, (*data.P)[i], volume_feedback(data, i), terms);
   for (const FaceTerm& t : terms) {
@@ -104,7 +101,7 @@ Eigen::VectorXd local_forces(const PotentialData& data, const std::vector<Vec3>&
 }
 
 // Central differences of the face terms of particle i over its local particles: K = −∂f/∂x.
-bool differenced_blocks(const PotentialData& data, std::vector<Vec3>& x, int i,
+void differenced_blocks(const PotentialData& data, std::vector<Vec3>& x, int i,
                         const std::vector<ClipPlane>& planes, const std::vector<int>& L,
                         Triplets& out) {
   const int m = static_cast<int>(L.size());
@@ -113,29 +110,16 @@ bool differenced_blocks(const PotentialData& data, std::vector<Vec3>& x, int i,
   for (int c = 0; c < m; ++c) {
     for (int a = 0; a < 3; ++a) {
       const double saved = x[L[c]][a];
-      bool ok_plus = false, ok_minus = false;
       x[L[c]][a] = saved + step;
-      const Eigen::VectorXd plus = local_forces(data, x, i, planes, L, ok_plus);
+      const Eigen::VectorXd plus = local_forces(data, x, i, planes, L);
       x[L[c]][a] = saved - step;
-      const Eigen::VectorXd minus = local_forces(data, x, i, planes, L, ok_minus);
+      const Eigen::VectorXd minus = local_forces(data, x, i, planes, L);
       x[L[c]][a] = saved;
-      if (ok_plus && ok_minus) {
-        K.col(3 * c + a) = -(plus - minus) / (2.0 * step);
-        continue;
-      }
-      // One side leaves the valid region (a centre within the step of a plane it may not
-      // cross): a one-sided difference from x itself.
-      if (!ok_plus && !ok_minus) return false;
-      bool ok_here = false;
-      const Eigen::VectorXd here = local_forces(data, x, i, planes, L, ok_here);
-      if (!ok_here) return false;
-      K.col(3 * c + a) = ok_plus ? Eigen::VectorXd(-(plus - here) / step)
-                                 : Eigen::VectorXd(-(here - minus) / step);
+      K.col(3 * c + a) = -(plus - minus) / (2.0 * step);
     }
   }
   for (int r = 0; r < m; ++r)
     for (int c = 0; c < m; ++c) add_block(out, L[r], L[c], K.block<3, 3>(3 * r, 3 * c));
-  return true;
 }
 
 }  // namespace
@@ -157,16 +141,16 @@ StiffnessResult stiffness_matrix(const PotentialData& data, const std::vector<Ve
 #pragma omp for schedule(dynamic, 8)
     for (int i = 0; i < n; ++i) {
       if (i > first_failed.load(std::memory_order_relaxed)) continue;
-      const bool separate = contacts.planes(i, planes);
-      const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes, data.cap_fast_path) : ClippedBall{};
-      bool ok = separate && ball.valid;
+      // Invalid where the potential is (potential.cpp): a centre beyond a wall, or on another.
+      const bool ok = data.container->contains(x[i]) && contacts.planes(i, planes);
+      const ClippedBall ball = ok ? clip_ball((*data.R)[i], planes, data.cap_fast_path) : ClippedBall{};
       if (ok && !ball.faces.empty()) {
         const std::vector<int> L = local_particles(i, planes);
         if (!ball.impinged) {
           cap_blocks(data, x, i, ball, L, blocks[i]);
         } else {
           differenced[i] = 1;
-          ok = differenced_blocks(data, work, i, planes, L, blocks[i]);
+          differenced_blocks(data, work, i, planes, L, blocks[i]);
         }
       }
       if (!ok) {

@@ -80,18 +80,66 @@ TEST_CASE("single cap of §9", "[geometry][ball_clip]") {
   CHECK((b.faces[0].centroid - Vec3(0, 0, 0.5)).norm() < 1e-15);
 }
 
-TEST_CASE("planes beyond the ball are ignored; a centre outside is a cap or invalid",
+TEST_CASE("planes beyond the ball are ignored; a centre outside is a cap or an exact shape",
           "[geometry][ball_clip]") {
   const auto b = clip_ball(1.0, {{Vec3::UnitX(), 1.0, 3}, {-Vec3::UnitX(), 2.0, 4}});
   CHECK(b.volume == Approx(4 * M_PI / 3).epsilon(1e-15));
   CHECK(b.faces.empty());
-  // One plane behind the centre: the small side of the ball, a cap of height R + h.
-  const auto behind = clip_ball(1.0, {{Vec3::UnitX(), -0.1, 3}});
-  REQUIRE(behind.valid);
-  CHECK(behind.volume == Approx(M_PI * 0.9 * 0.9 * (3 - 0.9) / 3).epsilon(1e-14));
+  // One plane behind the centre: the small side of the ball, a cap of height R + h, by the
+  // closed form and by the exact path.
+  const double cap = M_PI * 0.9 * 0.9 * (3 - 0.9) / 3;
+  CHECK(clip_ball(1.0, {{Vec3::UnitX(), -0.1, 3}}).volume == Approx(cap).epsilon(1e-14));
+  const auto exact_cap = clip_ball(1.0, {{Vec3::UnitX(), -0.1, 3}}, false);
+  CHECK(exact_cap.impinged);
+  CHECK(exact_cap.volume == Approx(cap).epsilon(1e-13));
+  CHECK(exact_cap.free_area == Approx(2 * M_PI * 0.9).epsilon(1e-13));  // zone of height R + h
   CHECK(clip_ball(1.0, {{Vec3::UnitX(), -1.0, 3}}).volume == 0.0);
-  // Two meeting caps with the centre outside: the exact path cannot apply.
-  CHECK_FALSE(clip_ball(1.0, {{Vec3::UnitX(), -0.1, 3}, {Vec3::UnitY(), 0.2, 4}}).valid);
+  // Two meeting caps, one behind the centre: the wedge between them (exact path), against the
+  // closed form of a cap minus what the second plane cuts from it (Monte Carlo below).
+  const auto wedge = clip_ball(1.0, {{Vec3::UnitX(), -0.1, 3}, {Vec3::UnitY(), 0.2, 4}});
+  CHECK(wedge.impinged);
+  CHECK(wedge.volume > 0.0);
+  CHECK(wedge.volume < cap);
+}
+
+TEST_CASE("a centre outside its cell: volumes against Monte Carlo, derivatives, and no jump at h = 0",
+          "[geometry][ball_clip]") {
+  std::mt19937_64 rng(17);
+  // A nearly filled jittered cube whose +x face has passed the centre (h < 0): the centre is
+  // outside the cell, as a trial point of a minimiser can put it beyond a wall.
+  for (double hx : {-0.05, -0.3, -0.6}) {
+    auto planes = jittered_cube(rng, 0.7, 0.08);
+    planes[1].h = hx;
+    const auto b = clip_ball(1.0, planes);
+    REQUIRE(b.impinged);
+    double se = 0;
+    const double mc = monte_carlo_volume(1.0, planes, 4'000'000, se);
+    CHECK(std::abs(b.volume - mc) < 5 * se);  // as in the Monte Carlo test above
+    // dV/dR = free area and dV/dh_f = S_f (central differences, as in the derivative test).
+    constexpr double kStep = 1e-6, kFD = 1e-6;
+    const double dR = (clip_ball(1.0 + kStep, planes).volume - clip_ball(1.0 - kStep, planes).volume) /
+                      (2 * kStep);
+    CHECK(dR == Approx(b.free_area).epsilon(kFD));
+    for (const auto& face : b.faces) {
+      auto p = planes, m = planes;
+      p[face.id].h += kStep;
+      m[face.id].h -= kStep;
+      const double dh = (clip_ball(1.0, p).volume - clip_ball(1.0, m).volume) / (2 * kStep);
+      CHECK(dh == Approx(face.area).epsilon(kFD));
+    }
+  }
+  // Across h = 0 the shape is continuous: χ and the sign of Ω_f switch together.
+  auto planes = jittered_cube(rng, 0.7, 0.08);
+  planes[1].h = 1e-12;
+  const auto in = clip_ball(1.0, planes);
+  planes[1].h = -1e-12;
+  const auto out = clip_ball(1.0, planes);
+  planes[1].h = 0.0;
+  const auto on = clip_ball(1.0, planes);
+  CHECK(in.volume == Approx(out.volume).epsilon(1e-11));
+  CHECK(in.free_area == Approx(out.free_area).epsilon(1e-11));
+  CHECK(on.volume == Approx(in.volume).epsilon(1e-11));
+  CHECK(on.free_area == Approx(in.free_area).epsilon(1e-11));
 }
 
 TEST_CASE("ball ∩ polyhedron volume against Monte Carlo", "[geometry][ball_clip]") {

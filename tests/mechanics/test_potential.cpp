@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "ets/geometry/cell.h"
 #include "ets/mechanics/potential.h"
 #include "support/approx.h"
 #include "support/beds.h"
@@ -59,6 +60,28 @@ TEST_CASE("die forces include the azimuth term and are exact", "[mechanics][pote
     CHECK(r.wall_force[static_cast<int>(Wall::Die)] > 0.0);
     check_gradient(s);
   }
+}
+
+TEST_CASE("a centre outside its own cell: a valid shape with exact forces", "[mechanics][potential]") {
+  // With unequal weights a power cell need not hold its centre: the radical plane of i and a
+  // larger j lies behind x_i (h_ij < 0) once d² < R0_j² − R0_i². Ω_i = B ∩ C_i is still the
+  // shape (model.md §5); before session 12 it was rejected.
+  Scene s = lattice_scene(1.8, 31);
+  int i = 0, j = 1;
+  for (int a = 0; a < s.bed.size(); ++a)
+    for (int b = 0; b < s.bed.size(); ++b)
+      if (s.bed.R0[b] - s.bed.R0[a] > s.bed.R0[j] - s.bed.R0[i] &&
+          (s.bed.x[b] - s.bed.x[a]).norm() < 2.5 * s.bed.R0[a]) {
+        i = a;
+        j = b;
+      }
+  const double reach = std::sqrt(s.bed.R0[j] * s.bed.R0[j] - s.bed.R0[i] * s.bed.R0[i]);
+  REQUIRE(reach > 0.0);
+  s.bed.x[i] = s.bed.x[j] + 0.5 * reach * (s.bed.x[i] - s.bed.x[j]).normalized();
+  REQUIRE(radical_plane(s.bed.x[i], s.bed.R0[i], s.bed.x[j], s.bed.R0[j], j).h < 0.0);
+  const PotentialResult r = evaluate_potential(s.data(), s.bed.x);
+  REQUIRE(r.valid);
+  check_gradient(s);
 }
 
 TEST_CASE("pair forces cancel: the net force is the wall force", "[mechanics][potential]") {

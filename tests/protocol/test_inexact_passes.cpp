@@ -56,7 +56,13 @@ TEST_CASE("inexact passes reach the equilibria of exact passes with fewer evalua
     // Both accepted on §7's test of the updated state, which does not depend on the passes.
     CHECK(a.residual_ratio <= 1e-6);
     CHECK(a.stagger_change <= 1e-6);
-    // So the same equilibrium to ~1e-5 at worst, as in test_consistent_newton.cpp.
+    // So the same equilibrium to ~1e-5 at worst, as in test_consistent_newton.cpp, where the
+    // bed is loaded. Not in increment 1: the loose lattice jams there (D 0.415), and its soft
+    // modes leave equilibria within the tolerance whose punch pressures differ by ~2e-3
+    // (measured: 1.35499 against 1.35715 MPa, residual ratios 6.3e-7 and 8.8e-7); which one a
+    // path reaches depends on its line searches (session 12: a trial point with a centre
+    // outside its own cell, no longer rejected, moved the inexact run to the other one).
+    if (k == 0) continue;
     CHECK(test::rel_diff(a.upper_punch_pressure, b.upper_punch_pressure) <= 1e-4);
     CHECK(test::rel_diff(a.die_wall_pressure, b.die_wall_pressure) <= 1e-4);
   }

@@ -17,9 +17,6 @@ struct FaceContact {
 };
 
 struct ClippedBall {
-  /// false when impinged caps meet a plane with h <= 0 (the centre outside its cell): the
-  /// exact path needs the centre inside Ω. A lone plane with −R < h <= 0 is fine (a cap).
-  bool valid = true;
   bool impinged = false;   ///< contact discs meet (the closed-form cap path did not apply)
   double volume = 0.0;     ///< vol(Ω), m³
   /// 4πR³/3 − vol(Ω), m³, computed directly (Σ caps, or Σ_f (R³Ω_f − h_f S_f)/3) so that it
@@ -30,13 +27,15 @@ struct ClippedBall {
 };
 
 /// Clips B(0, R) by the half-spaces {y·n <= h}. Planes with h >= R do not touch the ball and
-/// are ignored; a plane with h <= −R leaves nothing. When no two contact caps meet (angle test), every face is a full disc and the
-/// closed form is used: S = π(R² − h²), c = h·n, vol = 4πR³/3 − Σ caps. Otherwise the ball is
-/// clipped exactly: face polygons from a convex polyhedron, disc ∩ polygon areas, centroids and
-/// solid angles, and vol = Σ h_f S_f / 3 + R·A_free / 3 with A_free = R²(4π − Σ Ω_f).
-/// `closed_form_caps` false (solver.cap_fast_path = false) takes the exact path whenever the
-/// centre is inside every plane, caps meeting or not: the same shape, to roundoff, at the
-/// exact path's cost.
+/// are ignored; a plane with h <= −R leaves nothing. When no two contact caps meet (angle
+/// test), every face is a full disc and the closed form is used: S = π(R² − h²), c = h·n,
+/// vol = 4πR³/3 − Σ caps. Otherwise the ball is clipped exactly: face polygons clipped in each
+/// face's plane, disc ∩ polygon areas, centroids and signed solid angles, and
+/// vol = Σ h_f S_f / 3 + R·A_free / 3 with A_free = R²(4π χ − Σ Ω_f), χ = 1 when the centre is
+/// inside every plane and 0 when not (a centre outside its cell or beyond a wall).
+/// `closed_form_caps` false (solver.cap_fast_path = false) takes the exact path for every
+/// ball with a contact, caps meeting or not: the same shape, to roundoff, at the exact path's
+/// cost.
 ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes, bool closed_form_caps = true);
 
 /// Volume of one spherical cap of height R − h: π(R − h)²(2R + h)/3.

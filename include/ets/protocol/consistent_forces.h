@@ -27,7 +27,7 @@ class ScaledConsistentForces {
 
   /// F at z, and its residual ratio. `state` holds the R guesses of the update on entry and
   /// S(x) on a true return (unchanged otherwise). false: a centre outside the container, an
-  /// empty cell, or a centre outside its own cell.
+  /// empty cell, or two coinciding centres.
   bool evaluate(const Eigen::VectorXd& z, ParticleState& state, Eigen::VectorXd& F,
                 double& residual_ratio);
 
