@@ -42,10 +42,11 @@ ClippedBall closed_form(double R, const std::vector<const ClipPlane*>& cut) {
 // The face polygon of plane f in f's coordinates (y = h_f n_f + u e1 + v e2): a square around
 // the disc of radius rho, cut by the half-plane a u + b v <= c of every other plane g, with
 // a = n_g·e1, b = n_g·e2 and c = h_g − h_f n_f·n_g. This is the face of the polyhedron ∩ the
-// disc's square, so disc ∩ polygon is the face Γ_f; lines that miss the disc are left out. Points closer than kOnLine·R to a line count
-// as on it. Where a plane g coincides with f over the whole polygon (every vertex on its
-// line), the face belongs to the plane listed first, as when the planes clip a polyhedron in
-// turn. Sutherland–Hodgman on each line; a crossing is evaluated from its inside end.
+// disc's square, so disc ∩ polygon is the face Γ_f; lines that miss the disc are left out.
+// Points closer than kOnLine·R to a line count as on it. Where a plane g coincides with f over
+// the whole polygon (every vertex on its line), the face belongs to the plane listed first, as
+// when the planes clip a polyhedron in turn. Sutherland–Hodgman on each line; a crossing is
+// evaluated from its inside end.
 void face_polygon(std::size_t f, const std::vector<const ClipPlane*>& cut, double R, double rho,
                   const Vec3& e1, const Vec3& e2, std::vector<Vec2>& loop,
                   std::vector<Vec2>& scratch, std::vector<double>& d) {
