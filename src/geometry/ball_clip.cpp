@@ -1,6 +1,8 @@
 #include "ets/geometry/ball_clip.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "ets/geometry/disc_polygon.h"
 
