@@ -64,21 +64,23 @@ CellGeometry cell_geometry(const ConvexPolyhedron& cell, const Vec3& xi) {
   CellGeometry g;
   g.volume = cell.volume();
   g.circumradius = cell.max_vertex_distance();
+  g.vertices = cell.vertices();
   for (const PolyFace& f : cell.faces()) {
     // A triangle fan from the first vertex: the area and the area-weighted centroid.
-    g.vertices.insert(g.vertices.end(), f.vertices.begin(), f.vertices.end());
-    const Vec3& a = f.vertices[0];
+    const Vec3& a = cell.vertex(f, 0);
     double twice_area = 0.0;
     Vec3 moment = Vec3::Zero();
-    for (std::size_t k = 1; k + 1 < f.vertices.size(); ++k) {
-      const double t = (f.vertices[k] - a).cross(f.vertices[k + 1] - a).norm();
+    for (int k = 1; k + 1 < f.size; ++k) {
+      const Vec3& b = cell.vertex(f, k);
+      const Vec3& c = cell.vertex(f, k + 1);
+      const double t = (b - a).cross(c - a).norm();
       twice_area += t;
-      moment += t * (a + f.vertices[k] + f.vertices[k + 1]) / 3.0;
+      moment += t * (a + b + c) / 3.0;
     }
     if (!(twice_area > 0.0)) continue;
     double perimeter = 0.0;
-    for (std::size_t k = 0; k < f.vertices.size(); ++k)
-      perimeter += (f.vertices[(k + 1) % f.vertices.size()] - f.vertices[k]).norm();
+    for (int k = 0; k < f.size; ++k)
+      perimeter += (cell.vertex(f, (k + 1) % f.size) - cell.vertex(f, k)).norm();
     g.faces.push_back({f.id, f.n, 0.5 * twice_area, xi + moment / twice_area, perimeter});
   }
   return g;

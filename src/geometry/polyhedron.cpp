@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <utility>
 
 #include <Eigen/Geometry>
@@ -30,34 +31,6 @@ Vec3 crossing(const Vec3& in, double d_in, const Vec3& out, double d_out) {
   return in + t * (out - in);
 }
 
-// Returns the representative of p among the cap points (a point within `tol`), adding p if it
-// is new. Merging here, before the cap is assembled, keeps the side faces and the cap on the
-// same vertices.
-const Vec3& snap(const Vec3& p, double tol, std::vector<Vec3>& cap) {
-  for (const Vec3& q : cap) {
-    if ((q - p).squaredNorm() <= tol * tol) return q;
-  }
-  cap.push_back(p);
-  return cap.back();
-}
-
-// Gives a bounding-box face that lies in `plane` (same orientation) the plane's id, n and h.
-void adopt_coincident_bounding_face(const ClipPlane& plane, double tol,
-                                    std::vector<PolyFace>& faces) {
-  for (PolyFace& f : faces) {
-    if (f.id != kBoundingFaceId || f.n.dot(plane.n) <= 0.0) continue;
-    const bool in_plane = std::all_of(f.vertices.begin(), f.vertices.end(), [&](const Vec3& v) {
-      return classify(v.dot(plane.n) - plane.h, tol) == Side::On;
-    });
-    if (in_plane) {
-      f.id = plane.id;
-      f.n = plane.n;
-      f.h = plane.h;
-      return;
-    }
-  }
-}
-
 // A monotone stand-in for atan2(y, x) in [0, 4) (the "diamond angle"); 0 at the origin.
 double pseudo_angle(double x, double y) {
   const double l1 = std::abs(x) + std::abs(y);
@@ -66,23 +39,24 @@ double pseudo_angle(double x, double y) {
   return x < 0.0 ? 2.0 - y / l1 : 3.0 + x / l1;
 }
 
-// Orders the points of a convex planar polygon counter-clockwise around n (seen from the side
-// n points to), by angle about their centroid, which lies inside the polygon.
-void sort_counter_clockwise(const Vec3& n, std::vector<Vec3>& points) {
+// Orders the points `loop` (indices into `points`) of a convex planar polygon
+// counter-clockwise around n (seen from the side n points to), by angle about their centroid,
+// which lies inside the polygon. `by_angle` is work space.
+void sort_counter_clockwise(const Vec3& n, const std::vector<Vec3>& points, std::vector<int>& loop,
+                            std::vector<std::pair<double, int>>& by_angle) {
   Vec3 centre = Vec3::Zero();
-  for (const Vec3& p : points) centre += p;
-  centre /= static_cast<double>(points.size());
+  for (int k : loop) centre += points[k];
+  centre /= static_cast<double>(loop.size());
   const Vec3 u = n.unitOrthogonal();
   const Vec3 w = n.cross(u);
-  std::vector<std::pair<double, Vec3>> by_angle;
-  by_angle.reserve(points.size());
-  for (const Vec3& p : points) {
-    const Vec3 r = p - centre;
-    by_angle.emplace_back(pseudo_angle(r.dot(u), r.dot(w)), p);
+  by_angle.clear();
+  for (int k : loop) {
+    const Vec3 r = points[k] - centre;
+    by_angle.emplace_back(pseudo_angle(r.dot(u), r.dot(w)), k);
   }
   std::sort(by_angle.begin(), by_angle.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (std::size_t k = 0; k < points.size(); ++k) points[k] = by_angle[k].second;
+  for (std::size_t k = 0; k < loop.size(); ++k) loop[k] = by_angle[k].second;
 }
 
 }  // namespace
@@ -91,22 +65,34 @@ ConvexPolyhedron ConvexPolyhedron::box(const Vec3& lo, const Vec3& hi) {
   ConvexPolyhedron p;
   p.scale_ = std::max({lo.norm(), hi.norm(), (hi - lo).norm()});
   if (!(hi.array() > lo.array()).all()) return p;
+  // Room for a typical Laguerre cell (~30 vertices, ~15 faces), so a run of clips seldom
+  // allocates.
+  constexpr std::size_t kVertices = 64, kFaces = 32, kLoopEntries = 3 * kVertices;
+  for (auto* v : {&p.vertices_, &p.next_vertices_}) v->reserve(kVertices);
+  for (auto* l : {&p.loops_, &p.next_loops_}) l->reserve(kLoopEntries);
+  p.faces_.reserve(kFaces);
+  p.dist_.reserve(kVertices);
+  p.remap_.reserve(kVertices);
+  p.cap_.reserve(kFaces);
+  p.by_angle_.reserve(kFaces);
 
-  // corner(ix, iy, iz) picks lo (0) or hi (1) per axis.
-  auto corner = [&](int ix, int iy, int iz) {
-    return Vec3(ix ? hi.x() : lo.x(), iy ? hi.y() : lo.y(), iz ? hi.z() : lo.z());
-  };
-  auto face = [&](const Vec3& n, double h, const Vec3& a, const Vec3& b, const Vec3& c,
-                  const Vec3& d) {
-    p.faces_.push_back(PolyFace{kBoundingFaceId, n, h, {a, b, c, d}});
+  // Vertex 4·iz + 2·iy + ix picks lo (0) or hi (1) per axis.
+  for (int k = 0; k < 8; ++k) {
+    p.vertices_.emplace_back(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(),
+                             k & 4 ? hi.z() : lo.z());
+    p.max_r2_ = std::max(p.max_r2_, p.vertices_.back().squaredNorm());
+  }
+  auto face = [&](const Vec3& n, double h, std::initializer_list<int> loop) {
+    p.faces_.push_back(PolyFace{kBoundingFaceId, n, h, static_cast<int>(p.loops_.size()), 4});
+    p.loops_.insert(p.loops_.end(), loop);
   };
   // Each loop runs counter-clockwise seen from outside: (b − a) × (c − b) points along n.
-  face(-Vec3::UnitX(), -lo.x(), corner(0, 0, 0), corner(0, 0, 1), corner(0, 1, 1), corner(0, 1, 0));
-  face(Vec3::UnitX(), hi.x(), corner(1, 0, 0), corner(1, 1, 0), corner(1, 1, 1), corner(1, 0, 1));
-  face(-Vec3::UnitY(), -lo.y(), corner(0, 0, 0), corner(1, 0, 0), corner(1, 0, 1), corner(0, 0, 1));
-  face(Vec3::UnitY(), hi.y(), corner(0, 1, 0), corner(0, 1, 1), corner(1, 1, 1), corner(1, 1, 0));
-  face(-Vec3::UnitZ(), -lo.z(), corner(0, 0, 0), corner(0, 1, 0), corner(1, 1, 0), corner(1, 0, 0));
-  face(Vec3::UnitZ(), hi.z(), corner(0, 0, 1), corner(1, 0, 1), corner(1, 1, 1), corner(0, 1, 1));
+  face(-Vec3::UnitX(), -lo.x(), {0, 4, 6, 2});
+  face(Vec3::UnitX(), hi.x(), {1, 3, 7, 5});
+  face(-Vec3::UnitY(), -lo.y(), {0, 1, 5, 4});
+  face(Vec3::UnitY(), hi.y(), {2, 6, 7, 3});
+  face(-Vec3::UnitZ(), -lo.z(), {0, 2, 3, 1});
+  face(Vec3::UnitZ(), hi.z(), {4, 5, 7, 6});
   return p;
 }
 
@@ -114,80 +100,130 @@ bool ConvexPolyhedron::clip(const ClipPlane& plane) {
   if (faces_.empty()) return false;
   const double tol = kRelativeTolerance * scale_;
 
-  // Signed distances of the loop vertices, face after face; 0 for a vertex on the plane.
-  // Equal coordinates give equal distances, so a vertex shared by several faces is
-  // classified the same way in all of them.
-  std::size_t loop_points = 0;
-  for (const PolyFace& f : faces_) loop_points += f.vertices.size();
-  std::vector<double> dist;
-  dist.reserve(loop_points);
+  // Signed distances of the vertices, each computed once, so every face that shares a vertex
+  // sees it on the same side; 0 for a vertex on the plane.
+  const std::size_t nv = vertices_.size();
+  dist_.resize(nv);
   bool any_in = false;
   bool any_out = false;
-  for (const PolyFace& f : faces_) {
-    for (const Vec3& v : f.vertices) {
-      const double d = v.dot(plane.n) - plane.h;
-      const Side s = classify(d, tol);
-      any_in |= s == Side::In;
-      any_out |= s == Side::Out;
-      dist.push_back(s == Side::On ? 0.0 : d);
-    }
+  for (std::size_t v = 0; v < nv; ++v) {
+    const double d = vertices_[v].dot(plane.n) - plane.h;
+    const Side s = classify(d, tol);
+    any_in |= s == Side::In;
+    any_out |= s == Side::Out;
+    dist_[v] = s == Side::On ? 0.0 : d;
   }
+  auto loop_dist = [&](const PolyFace& f, int k) { return dist_[loops_[f.first + k]]; };
   if (!any_out) {
-    adopt_coincident_bounding_face(plane, tol, faces_);
+    // A bounding-box face in the plane (same orientation) takes the plane's name.
+    for (PolyFace& f : faces_) {
+      if (f.id != kBoundingFaceId || f.n.dot(plane.n) <= 0.0) continue;
+      bool in_plane = true;
+      for (int k = 0; k < f.size; ++k) in_plane = in_plane && loop_dist(f, k) == 0.0;
+      if (in_plane) {
+        f.id = plane.id;
+        f.n = plane.n;
+        f.h = plane.h;
+        break;
+      }
+    }
     return false;
   }
   if (!any_in) {
+    vertices_.clear();
+    loops_.clear();
     faces_.clear();
+    max_r2_ = 0.0;
     return true;
   }
 
-  // Sutherland–Hodgman on each face loop, in place. Points on the plane (kept vertices that
-  // lie on it, and edge crossings) are snapped to the cap's vertex list.
-  PolyFace cap{plane.id, plane.n, plane.h, {}};
-  cap.vertices.reserve(8);
-  std::vector<Vec3> loop;
-  std::size_t offset = 0;
-  std::size_t kept = 0;
+  // The new vertex list holds only what a new loop uses, in the order of first use.
+  next_vertices_.clear();
+  next_loops_.clear();
+  remap_.assign(nv, -1);
+  cap_.clear();
+  double max_r2 = 0.0;
+  auto add = [&](const Vec3& p) {
+    next_vertices_.push_back(p);
+    max_r2 = std::max(max_r2, p.squaredNorm());
+    return static_cast<int>(next_vertices_.size()) - 1;
+  };
+  // A point on the plane (a kept vertex on it, or an edge crossing) is merged with a cap point
+  // within `tol`, so the side faces and the cap share their vertices.
+  auto on_plane = [&](const Vec3& p) {
+    for (int c : cap_) {
+      if ((next_vertices_[c] - p).squaredNorm() <= tol * tol) return c;
+    }
+    cap_.push_back(add(p));
+    return cap_.back();
+  };
+  auto kept = [&](int v) {
+    if (remap_[v] < 0) remap_[v] = dist_[v] < 0.0 ? add(vertices_[v]) : on_plane(vertices_[v]);
+    return remap_[v];
+  };
+
+  // Sutherland–Hodgman on each face loop.
+  std::size_t faces_kept = 0;
   for (std::size_t fi = 0; fi < faces_.size(); ++fi) {
-    PolyFace& f = faces_[fi];
-    const std::size_t m = f.vertices.size();
-    const double* d = dist.data() + offset;
-    offset += m;
-    const bool face_in = std::any_of(d, d + m, [](double e) { return e < 0.0; });
-    const bool face_cut = std::any_of(d, d + m, [](double e) { return e >= 0.0; });
+    PolyFace f = faces_[fi];
+    bool face_in = false;
+    bool face_cut = false;
+    for (int k = 0; k < f.size; ++k) {
+      face_in |= loop_dist(f, k) < 0.0;
+      face_cut |= loop_dist(f, k) >= 0.0;
+    }
     // A face with no vertex strictly inside lies outside or in the cutting plane: the cap
     // replaces it. A face strictly inside is kept as it is.
     if (!face_in) continue;
-    if (face_cut) {
-      loop.clear();
-      loop.reserve(m + 1);
-      auto emit = [&](const Vec3& p) {
-        if (loop.empty() || loop.back() != p) loop.push_back(p);
-      };
-      for (std::size_t k = 0; k < m; ++k) {
-        const std::size_t l = (k + 1) % m;
-        if (d[k] < 0.0) emit(f.vertices[k]);
-        if (d[k] == 0.0) emit(snap(f.vertices[k], tol, cap.vertices));
-        if ((d[k] < 0.0 && d[l] > 0.0) || (d[k] > 0.0 && d[l] < 0.0)) {
-          const Vec3 c = d[k] < 0.0 ? crossing(f.vertices[k], d[k], f.vertices[l], d[l])
-                                    : crossing(f.vertices[l], d[l], f.vertices[k], d[k]);
-          emit(snap(c, tol, cap.vertices));
-        }
-      }
-      if (loop.size() > 1 && loop.front() == loop.back()) loop.pop_back();
-      if (loop.size() < 3) continue;
-      f.vertices.swap(loop);
+    const int first = static_cast<int>(next_loops_.size());
+    auto emit = [&](int v) {
+      if (static_cast<int>(next_loops_.size()) == first || next_loops_.back() != v)
+        next_loops_.push_back(v);
+    };
+    for (int k = 0; k < f.size; ++k) {
+      const int a = loops_[f.first + k];
+      const double da = dist_[a];
+      if (da <= 0.0) emit(kept(a));
+      if (!face_cut) continue;
+      const int b = loops_[f.first + (k + 1) % f.size];
+      const double db = dist_[b];
+      // The crossing is always evaluated from the inside end, so both faces that share the
+      // edge get the same bits.
+      if (da < 0.0 && db > 0.0) emit(on_plane(crossing(vertices_[a], da, vertices_[b], db)));
+      if (da > 0.0 && db < 0.0) emit(on_plane(crossing(vertices_[b], db, vertices_[a], da)));
     }
-    if (kept != fi) faces_[kept] = std::move(f);
-    ++kept;
+    int size = static_cast<int>(next_loops_.size()) - first;
+    if (size > 1 && next_loops_[first] == next_loops_.back()) {
+      next_loops_.pop_back();
+      --size;
+    }
+    if (size < 3) {
+      next_loops_.resize(first);
+      continue;
+    }
+    f.first = first;
+    f.size = size;
+    faces_[faces_kept++] = f;
   }
-  faces_.erase(faces_.begin() + static_cast<std::ptrdiff_t>(kept), faces_.end());
+  faces_.resize(faces_kept);
 
-  if (cap.vertices.size() >= 3) {
-    sort_counter_clockwise(plane.n, cap.vertices);
-    faces_.push_back(std::move(cap));
+  if (cap_.size() >= 3) {
+    sort_counter_clockwise(plane.n, next_vertices_, cap_, by_angle_);
+    faces_.push_back(PolyFace{plane.id, plane.n, plane.h, static_cast<int>(next_loops_.size()),
+                              static_cast<int>(cap_.size())});
+    next_loops_.insert(next_loops_.end(), cap_.begin(), cap_.end());
   }
+  vertices_.swap(next_vertices_);
+  loops_.swap(next_loops_);
+  max_r2_ = max_r2;
   return true;
+}
+
+std::vector<Vec3> ConvexPolyhedron::loop(const PolyFace& f) const {
+  std::vector<Vec3> points;
+  points.reserve(f.size);
+  for (int k = 0; k < f.size; ++k) points.push_back(vertex(f, k));
+  return points;
 }
 
 double ConvexPolyhedron::volume() const {
@@ -198,22 +234,16 @@ double ConvexPolyhedron::volume() const {
   // relative accuracy (a·(b × c) = a·((b − a) × (c − a))).
   double six_v = 0.0;
   for (const PolyFace& f : faces_) {
-    const Vec3& a = f.vertices[0];
+    const Vec3& a = vertex(f, 0);
     Vec3 twice_area_vector = Vec3::Zero();
-    for (std::size_t k = 1; k + 1 < f.vertices.size(); ++k) {
-      twice_area_vector += (f.vertices[k] - a).cross(f.vertices[k + 1] - a);
+    for (int k = 1; k + 1 < f.size; ++k) {
+      twice_area_vector += (vertex(f, k) - a).cross(vertex(f, k + 1) - a);
     }
     six_v += a.dot(twice_area_vector);
   }
   return six_v / 6.0;
 }
 
-double ConvexPolyhedron::max_vertex_distance() const {
-  double r2 = 0.0;
-  for (const PolyFace& f : faces_) {
-    for (const Vec3& v : f.vertices) r2 = std::max(r2, v.squaredNorm());
-  }
-  return std::sqrt(r2);
-}
+double ConvexPolyhedron::max_vertex_distance() const { return std::sqrt(max_r2_); }
 
 }  // namespace ets

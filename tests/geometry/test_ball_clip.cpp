@@ -59,7 +59,7 @@ std::map<int, double> polyhedron_faces(double R, const std::vector<ClipPlane>& p
     if (f.id == kBoundingFaceId || f.h >= R) continue;
     const Vec3 e1 = f.n.unitOrthogonal(), e2 = f.n.cross(e1);
     std::vector<Vec2> loop;
-    for (const Vec3& v : f.vertices) loop.emplace_back(v.dot(e1), v.dot(e2));
+    for (const Vec3& v : poly.loop(f)) loop.emplace_back(v.dot(e1), v.dot(e2));
     const DiscPolygonResult dp = disc_polygon(std::sqrt(R * R - f.h * f.h), f.h, loop);
     if (dp.area <= 0) continue;
     area[f.id] = dp.area;

@@ -30,10 +30,10 @@ constexpr double kCell = 1e-12;
 
 constexpr double kMm = 1e-3;  // particle sizes are ~1 mm (SI units throughout)
 
-double face_area(const PolyFace& f) {
+double face_area(const ConvexPolyhedron& p, const PolyFace& f) {
   Vec3 s = Vec3::Zero();
-  for (std::size_t k = 1; k + 1 < f.vertices.size(); ++k) {
-    s += (f.vertices[k] - f.vertices[0]).cross(f.vertices[k + 1] - f.vertices[0]);
+  for (int k = 1; k + 1 < f.size; ++k) {
+    s += (p.vertex(f, k) - p.vertex(f, 0)).cross(p.vertex(f, k + 1) - p.vertex(f, 0));
   }
   return 0.5 * s.norm();
 }
@@ -48,7 +48,7 @@ double sum(const std::vector<double>& v) {
 std::vector<int> particle_faces(const ConvexPolyhedron& cell) {
   std::vector<int> ids;
   for (const PolyFace& f : cell.faces()) {
-    if (f.id >= 0 && face_area(f) > 0.0) ids.push_back(f.id);
+    if (f.id >= 0 && face_area(cell, f) > 0.0) ids.push_back(f.id);
   }
   std::sort(ids.begin(), ids.end());
   return ids;
@@ -212,8 +212,8 @@ TEST_CASE("simple cubic lattice: every cell is a cube", "[laguerre]") {
             ets::cell_polyhedron(x[p], ets::cell_planes(p, x, R0, cells.neighbors[p], box), box);
         REQUIRE(cell.faces().size() == 6);
         for (const PolyFace& f : cell.faces()) {
-          CHECK(f.vertices.size() == 4);
-          CHECK(face_area(f) == Approx(a * a).epsilon(kCell));
+          CHECK(f.size == 4);
+          CHECK(face_area(cell, f) == Approx(a * a).epsilon(kCell));
           CHECK((f.id >= 0 || ets::is_wall_id(f.id)));
         }
         CHECK(cell.max_vertex_distance() == Approx(0.5 * std::sqrt(3.0) * a).epsilon(kCell));
@@ -253,9 +253,9 @@ TEST_CASE("FCC lattice: interior cells are rhombic dodecahedra", "[laguerre]") {
         ets::cell_polyhedron(x[p], ets::cell_planes(p, x, R0, cells.neighbors[p], box), box);
     REQUIRE(cell.faces().size() == 12);
     for (const PolyFace& f : cell.faces()) {
-      CHECK(f.vertices.size() == 4);
+      CHECK(f.size == 4);
       // Rhombus with diagonals a/√2 and a/2.
-      CHECK(face_area(f) == Approx(a * a / (4.0 * std::sqrt(2.0))).epsilon(kCell));
+      CHECK(face_area(cell, f) == Approx(a * a / (4.0 * std::sqrt(2.0))).epsilon(kCell));
     }
     CHECK(cell.max_vertex_distance() == Approx(0.5 * a).epsilon(kCell));
   }

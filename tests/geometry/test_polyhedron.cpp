@@ -21,20 +21,20 @@ constexpr double kExact = 1e-13;
 
 // 2·area·(unit normal) of a face loop that runs counter-clockwise seen from the side its
 // normal points to (a triangle fan from the first vertex, accurate for small faces too).
-Vec3 newell(const PolyFace& f) {
+Vec3 newell(const ConvexPolyhedron& p, const PolyFace& f) {
   Vec3 s = Vec3::Zero();
-  const Vec3& a = f.vertices[0];
-  for (std::size_t k = 1; k + 1 < f.vertices.size(); ++k) {
-    s += (f.vertices[k] - a).cross(f.vertices[k + 1] - a);
+  const Vec3& a = p.vertex(f, 0);
+  for (int k = 1; k + 1 < f.size; ++k) {
+    s += (p.vertex(f, k) - a).cross(p.vertex(f, k + 1) - a);
   }
   return s;
 }
 
-double area(const PolyFace& f) { return 0.5 * newell(f).norm(); }
+double area(const ConvexPolyhedron& p, const PolyFace& f) { return 0.5 * newell(p, f).norm(); }
 
 double surface_area(const ConvexPolyhedron& p) {
   double s = 0.0;
-  for (const PolyFace& f : p.faces()) s += area(f);
+  for (const PolyFace& f : p.faces()) s += area(p, f);
   return s;
 }
 
@@ -45,10 +45,10 @@ void check_well_formed(const ConvexPolyhedron& p, double tol) {
   REQUIRE_FALSE(p.empty());
   Vec3 closure = Vec3::Zero();
   for (const PolyFace& f : p.faces()) {
-    REQUIRE(f.vertices.size() >= 3);
-    const Vec3 nw = newell(f);
+    REQUIRE(f.size >= 3);
+    const Vec3 nw = newell(p, f);
     CHECK(nw.normalized().dot(f.n) == Approx(1.0).margin(tol));
-    for (const Vec3& v : f.vertices) CHECK(v.dot(f.n) == Approx(f.h).margin(tol));
+    for (const Vec3& v : p.loop(f)) CHECK(v.dot(f.n) == Approx(f.h).margin(tol));
     closure += nw;
   }
   CHECK(closure.norm() <= tol);
@@ -97,7 +97,7 @@ TEST_CASE("clipping a corner of the unit cube gives the tetrahedron", "[polyhedr
   REQUIRE(p.clip(plane(Vec3(1, 1, 1), 1.0 / std::sqrt(3.0), 3)));
   CHECK(p.volume() == Approx(1.0 / 6.0).epsilon(kExact));
   REQUIRE(p.faces().size() == 4);
-  for (const PolyFace& f : p.faces()) CHECK(f.vertices.size() == 3);
+  for (const PolyFace& f : p.faces()) CHECK(f.size == 3);
   check_well_formed(p, kExact);
   CHECK(surface_area(p) == Approx(1.5 + std::sqrt(3.0) / 2.0).epsilon(kExact));
   CHECK(p.max_vertex_distance() == Approx(1.0).epsilon(kExact));
@@ -117,7 +117,7 @@ TEST_CASE("a plane that cuts nothing leaves the polyhedron unchanged", "[polyhed
     REQUIRE(p.faces().size() == cube.faces().size());
     for (std::size_t f = 0; f < p.faces().size(); ++f) {
       CHECK(p.faces()[f].id == cube.faces()[f].id);
-      CHECK(p.faces()[f].vertices == cube.faces()[f].vertices);
+      CHECK(p.loop(p.faces()[f]) == cube.loop(cube.faces()[f]));
     }
   }
 }
@@ -160,11 +160,11 @@ TEST_CASE("face areas of a clipped cube", "[polyhedron]") {
   REQUIRE(p.faces().size() == 5);
   for (const PolyFace& f : p.faces()) {
     if (f.id == 4)
-      CHECK(area(f) == Approx(std::sqrt(2.0)).epsilon(kExact));
+      CHECK(area(p, f) == Approx(std::sqrt(2.0)).epsilon(kExact));
     else if (std::abs(f.n.z()) > 0.5)
-      CHECK(area(f) == Approx(0.5).epsilon(kExact));
+      CHECK(area(p, f) == Approx(0.5).epsilon(kExact));
     else
-      CHECK(area(f) == Approx(1.0).epsilon(kExact));
+      CHECK(area(p, f) == Approx(1.0).epsilon(kExact));
   }
   CHECK(surface_area(p) == Approx(3.0 + std::sqrt(2.0)).epsilon(kExact));
   check_well_formed(p, kExact);

@@ -35,7 +35,7 @@ struct CellGeometry {
   double volume = 0.0;        ///< m³; 0 when empty
   double circumradius = 0.0;  ///< m; 0 when empty
   std::vector<CellFace> faces;
-  /// The vertices of every face loop relative to x_i (a vertex once per face it bounds), m.
+  /// The vertices of the cell relative to x_i, each once, m.
   std::vector<Vec3> vertices;
 };
 

@@ -1,6 +1,8 @@
 #pragma once
-// Convex polyhedra as face loops, clipped by half-spaces. Coordinates are relative to a
-// caller-chosen origin (the particle centre), which keeps cancellation small.
+// Convex polyhedra as a vertex list and face loops of vertex indices, clipped by half-spaces.
+// Coordinates are relative to a caller-chosen origin (the particle centre), which keeps
+// cancellation small.
+#include <utility>
 #include <vector>
 
 #include "ets/geometry/plane.h"
@@ -11,10 +13,11 @@ namespace ets {
 inline constexpr int kBoundingFaceId = -1000;
 
 struct PolyFace {
-  int id = kBoundingFaceId;     ///< the ClipPlane id that made this face
-  Vec3 n;                       ///< outward unit normal
-  double h = 0.0;               ///< distance of the face plane from the origin
-  std::vector<Vec3> vertices;   ///< counter-clockwise seen from outside, >= 3 when present
+  int id = kBoundingFaceId;  ///< the ClipPlane id that made this face
+  Vec3 n;                    ///< outward unit normal
+  double h = 0.0;            ///< distance of the face plane from the origin
+  int first = 0;             ///< where its loop starts in the polyhedron's loop list
+  int size = 0;              ///< loop length, >= 3: counter-clockwise seen from outside
 };
 
 class ConvexPolyhedron {
@@ -32,12 +35,29 @@ class ConvexPolyhedron {
 
   bool empty() const { return faces_.empty(); }
   const std::vector<PolyFace>& faces() const { return faces_; }
+  /// Every vertex once (a face loop refers to them by index).
+  const std::vector<Vec3>& vertices() const { return vertices_; }
+  /// The k-th vertex of f's loop, 0 <= k < f.size.
+  const Vec3& vertex(const PolyFace& f, int k) const { return vertices_[loops_[f.first + k]]; }
+  /// f's loop as points.
+  std::vector<Vec3> loop(const PolyFace& f) const;
   double volume() const;                 ///< m³ (0 when empty)
   double max_vertex_distance() const;    ///< largest |vertex| (the circumradius seen from 0)
 
  private:
+  std::vector<Vec3> vertices_;
+  std::vector<int> loops_;  // the face loops one after the other
   std::vector<PolyFace> faces_;
-  double scale_ = 1.0;  // a length of the order of the polyhedron, for tolerances
+  double scale_ = 1.0;      // a length of the order of the polyhedron, for tolerances
+  double max_r2_ = 0.0;     // the largest |vertex|²
+
+  // Work space of clip(), kept so that a run of clips reuses its memory.
+  std::vector<double> dist_;
+  std::vector<int> remap_;
+  std::vector<int> cap_;
+  std::vector<Vec3> next_vertices_;
+  std::vector<int> next_loops_;
+  std::vector<std::pair<double, int>> by_angle_;
 };
 
 }  // namespace ets
