@@ -68,7 +68,7 @@ const std::vector<Section>& schema() {
                    "adaptive", "min_step", "max_step"}},
       {"solver",
        {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations", "max_seconds",
-        "neighbor_skin", "cap_fast_path", "reuse_factorization", "linearised_volumes",
+        "neighbor_skin", "cap_fast_path", "reuse_factorization", "linearised_volumes", "local_cells",
         "consistent_newton", "consistent_relaxation", "pass_forcing"}},
       {"output", {"dir", "vtk_every"}},
   };
@@ -506,6 +506,7 @@ SolverSpec read_solver(const Reader& r) {
   s.cap_fast_path = r.boolean("solver", "cap_fast_path").value_or(s.cap_fast_path);
   s.reuse_factorization = r.boolean("solver", "reuse_factorization").value_or(s.reuse_factorization);
   s.linearised_volumes = r.boolean("solver", "linearised_volumes").value_or(s.linearised_volumes);
+  s.local_cells = r.boolean("solver", "local_cells").value_or(s.local_cells);
   s.consistent_newton = r.real("solver", "consistent_newton", Range{0.0, 1.0, false, true}, "",
                                s.consistent_newton);
   s.consistent_relaxation =
@@ -697,6 +698,7 @@ std::string final_case_text(const CaseSpec& spec, const Container& c,
   solver.insert("cap_fast_path", s.cap_fast_path);
   solver.insert("reuse_factorization", s.reuse_factorization);
   solver.insert("linearised_volumes", s.linearised_volumes);
+  solver.insert("local_cells", s.local_cells);
   solver.insert("consistent_newton", s.consistent_newton);
   solver.insert("consistent_relaxation", static_cast<std::int64_t>(s.consistent_relaxation));
   solver.insert("pass_forcing", s.pass_forcing);

@@ -76,6 +76,7 @@ std::string summary_json(const RunSummary& s) {
   w.key("cells_skipped").value(s.cells_skipped);
   w.key("cells_exact").value(s.cells_exact);
   w.key("tessellations").value(s.tessellations);
+  w.key("local_updates").value(s.local_updates);
   w.end_object();
 
   w.key("seconds").begin_object();

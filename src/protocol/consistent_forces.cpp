@@ -10,9 +10,11 @@ namespace ets {
 ScaledConsistentForces::ScaledConsistentForces(const Bed& bed, const Container& container,
                                                const Material& material,
                                                const std::vector<double>& Vpl_committed,
-                                               double length, double force_floor)
+                                               double length, double force_floor,
+                                               bool local_cells)
     : bed_(bed), container_(container), material_(material), Vpl_(Vpl_committed),
-      length_(length), scale_(material.hardness * length * length), floor_(force_floor) {}
+      length_(length), scale_(material.hardness * length * length), floor_(force_floor),
+      local_cells_(local_cells) {}
 
 bool ScaledConsistentForces::evaluate(const Eigen::VectorXd& z, ParticleState& state,
                                       Eigen::VectorXd& F, double& residual_ratio) {
@@ -20,8 +22,9 @@ bool ScaledConsistentForces::evaluate(const Eigen::VectorXd& z, ParticleState& s
   at.x = positions(z);
   if (container_.first_outside(at.x) >= 0) return false;
   ParticleState trial = state;
-  const StateUpdateSummary up = update_state(at, container_, material_, Vpl_, trial, nullptr);
+  const StateUpdateSummary up = update_state(at, container_, material_, Vpl_, trial, nullptr, local_cells_);
   ++state_updates_;
+  tessellations_ += up.tessellated;
   seconds_tessellation_ += up.seconds_tessellation;
   seconds_geometry_ += up.seconds_radius;
   if (!up.ok) return false;

@@ -91,7 +91,8 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
   assert(o.target > 0.0 && o.progress_seconds >= 0.0 && length > 0.0);
   const auto start = Clock::now();
   ConsistentNewtonSummary summary;
-  ScaledConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor);
+  ScaledConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor,
+                                o.local_cells);
   NewtonProblem newton_problem(forces, state, o.target, summary);
   NewtonKrylovProblem problem = newton_problem.problem();
   problem.on_step = [&](int step, int vectors, double krylov_residual) {
@@ -107,6 +108,7 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
   const NewtonKrylovResult r = newton_krylov(problem, z, o.newton);
   summary.steps = r.steps;
   summary.state_updates = forces.state_updates();
+  summary.tessellations = forces.tessellations();
   summary.seconds_tessellation = forces.seconds_tessellation();
   summary.seconds_geometry = forces.seconds_geometry();
   summary.residual_ratio =

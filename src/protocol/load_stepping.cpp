@@ -387,12 +387,13 @@ class IncrementSolver {
     }
   }
 
-  // The state updates of a consistent solve (each a whole CGAL tessellation) in the totals.
-  void count_state_updates(int updates, double seconds_tessellation, double seconds_geometry,
-                           int particles) {
+  // The state updates of a consistent solve (every cell exact) in the totals.
+  void count_state_updates(int updates, int tessellations, double seconds_tessellation,
+                           double seconds_geometry, int particles) {
     summary_.seconds_tessellation += seconds_tessellation;
     summary_.seconds_geometry += seconds_geometry;
-    summary_.tessellations += updates;
+    summary_.tessellations += tessellations;
+    summary_.local_updates += updates - tessellations;
     summary_.cells_exact += updates * particles;
   }
   static std::string seconds_text(Clock::time_point t0) {
@@ -423,12 +424,14 @@ class IncrementSolver {
       }
       o.progress = options_.progress;
       o.progress_seconds = kPassProgressSeconds;
+      o.local_cells = options_.local_cells;
       const ConsistentRelaxationSummary s =
           relax_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
                            force_floor(options_.tolerance) * fallback_force(), o);
       steps_left -= s.steps;
       summary_.consistent_relaxation_steps += s.steps;
-      count_state_updates(s.state_updates, s.seconds_tessellation, s.seconds_geometry, bed.size());
+      count_state_updates(s.state_updates, s.tessellations, s.seconds_tessellation,
+                          s.seconds_geometry, bed.size());
       if (options_.progress)
         *options_.progress << "ets:   consistent relaxation from residual ratio "
                            << fmt(s.start_residual_ratio) << " (pass " << pass << ") to "
@@ -457,6 +460,7 @@ class IncrementSolver {
     o.target = kNewtonMargin * options_.tolerance;
     o.progress = options_.progress;
     o.progress_seconds = kPassProgressSeconds;
+    o.local_cells = options_.local_cells;
     const ConsistentNewtonSummary s =
         solve_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
                          force_floor(options_.tolerance) * fallback_force(), o);
@@ -464,7 +468,8 @@ class IncrementSolver {
     summary_.consistent_newton_converged += s.converged;
     summary_.seconds_minimisation += s.seconds_factorization;
     summary_.seconds_factorization += s.seconds_factorization;
-    count_state_updates(s.state_updates, s.seconds_tessellation, s.seconds_geometry, bed.size());
+    count_state_updates(s.state_updates, s.tessellations, s.seconds_tessellation,
+                          s.seconds_geometry, bed.size());
     if (!s.converged && options_.progress)
       *options_.progress << "ets:   consistent Newton from residual ratio " << fmt(s.residual_ratio)
                          << " (pass " << pass << ") did not converge: " << s.message << "; "
@@ -476,12 +481,14 @@ class IncrementSolver {
   StateUpdateSummary update(const Bed& bed, const Container& container,
                             const std::vector<double>& Vpl_committed, ParticleState& state) {
     const StateUpdateSummary up = update_state(bed, container, material_, Vpl_committed, state,
-                                               options_.linearised_volumes ? &volumes_ : nullptr);
+                                               options_.linearised_volumes ? &volumes_ : nullptr,
+                                               options_.local_cells);
     summary_.seconds_tessellation += up.seconds_tessellation;
     summary_.seconds_geometry += up.seconds_radius;
     summary_.cells_skipped += up.cells_skipped;
     summary_.cells_exact += up.cells_exact;
     summary_.tessellations += up.tessellated;
+    summary_.local_updates += !up.tessellated;
     return up;
   }
 

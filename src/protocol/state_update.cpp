@@ -69,10 +69,14 @@ std::vector<ClipPlane> exact_planes(int i, const Bed& bed, const CellGeometry& g
 
 // The exact cell of i from the particles within the interaction cutoff of a trial
 // circumradius ρ: a particle beyond it has h >= ρ (contact_planes.h), so when the clipped cell
-// (a superset of C_i) has circumradius <= ρ no other plane can cut it and it is C_i. Else ρ
-// grows past the circumradius found; the next cell, clipped by more planes, is no larger.
+// (a superset of C_i) has circumradius <= ρ no other plane can cut it and it is C_i. When
+// C_i itself lies within ρ the first clip is C_i (a convex superset that met the sphere |y| = ρ
+// outside C_i would contain points of the sphere that C_i lacks). Else ρ grows towards the
+// circumradius found, at most doubling (a cell left open reaches the bounding box), and the
+// next cell, clipped by more planes, is no larger. ρ starts at R0_i at least, so it grows.
 CellGeometry local_cell(int i, const Bed& bed, const NeighborGrid& grid, double R0_max,
                         double rho, const Container& container) {
+  rho = std::max(rho, bed.R0[i]);
   for (;;) {
     std::vector<int> candidates;
     bool coincident = false;
@@ -85,8 +89,8 @@ CellGeometry local_cell(int i, const Bed& bed, const NeighborGrid& grid, double 
     const ConvexPolyhedron cell = cell_polyhedron(
         bed.x[i], cell_planes(i, bed.x, bed.R0, candidates, container), container);
     CellGeometry g = cell_geometry(cell, bed.x[i]);
-    if (cell.empty() || g.circumradius <= rho) return g;
-    rho = 1.25 * g.circumradius;
+    if (cell.empty() || g.circumradius <= rho || !std::isfinite(g.circumradius)) return g;
+    rho = std::min(1.25 * g.circumradius, 2.0 * rho);
   }
 }
 
@@ -150,7 +154,7 @@ std::vector<double> starting_plastic_volumes(const Bed& bed, std::vector<double>
 StateUpdateSummary update_state(const Bed& bed, const Container& container,
                                 const Material& material,
                                 const std::vector<double>& Vpl_committed, ParticleState& state,
-                                VolumeCache* cache) {
+                                VolumeCache* cache, bool local_cells) {
   StateUpdateSummary out;
   const int n = bed.size();
   const bool first = state.size() != n;
@@ -161,8 +165,12 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     state.R = bed.R0;
     state.filled.assign(n, 0);
   }
-  state.Vt.resize(n);        // derived: a state read back from a file may lack them
+  // Seeds of local cells: the circumradii of the last update (a state read back from a file
+  // lacks them, as it lacks the derived Vt and feedback).
+  const bool seeded = local_cells && static_cast<int>(state.circumradius.size()) == n;
+  state.Vt.resize(n);
   state.feedback.resize(n);
+  state.circumradius.resize(n);
 
   auto t0 = std::chrono::steady_clock::now();
   std::vector<CellInput> cells(n);
@@ -170,9 +178,9 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
   const bool cached = cache && static_cast<int>(cache->references.size()) == n;
   const double R0_max = n > 0 ? *std::max_element(bed.R0.begin(), bed.R0.end()) : 0.0;
   std::optional<NeighborGrid> grid;
+  // A cell of 3·R0_max holds the interaction cutoff of a typical circumradius (≈ 1.5 R0).
+  if (cached || seeded) grid.emplace(bed.x, 3.0 * R0_max);
   if (cached) {
-    // A cell of 3·R0_max holds the interaction cutoff of a typical circumradius (≈ 1.5 R0).
-    grid.emplace(bed.x, 3.0 * R0_max);
 #pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallelParticles)
     for (int i = 0; i < n; ++i) {
       exact[i] = !skip_cell(i, bed, container, material, Vpl_committed[i], state.R[i],
@@ -180,7 +188,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     }
   }
   const int need = static_cast<int>(std::count(exact.begin(), exact.end(), 1));
-  if (!cached || need > kRetessellateShare * n) {
+  if (!seeded && (!cached || need > kRetessellateShare * n)) {
     // One tessellation gives every cell exactly: the skipped particles are redone with theirs.
     LaguerreCells all = laguerre_cells(bed.x, bed.R0, container);
     out.tessellated = true;
@@ -198,13 +206,14 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
       }
     }
   } else {
+    if (cache) cache->references.resize(n);
 #pragma omp parallel for schedule(dynamic, 16) if (n >= kMinParallelParticles)
     for (int i = 0; i < n; ++i) {
       if (!exact[i]) continue;
-      VolumeReference& ref = cache->references[i];
-      CellGeometry g = local_cell(i, bed, *grid, R0_max, 1.25 * ref.cell.circumradius, container);
+      const double seed = seeded ? state.circumradius[i] : cache->references[i].cell.circumradius;
+      CellGeometry g = local_cell(i, bed, *grid, R0_max, kCellSeedMargin * seed, container);
       cells[i] = CellInput{g.volume, g.circumradius, exact_planes(i, bed, g, container), false, {}};
-      ref = volume_reference(i, bed.x, std::move(g), container);
+      if (cache) cache->references[i] = volume_reference(i, bed.x, std::move(g), container);
     }
   }
   for (int i = 0; i < n; ++i) (exact[i] ? out.cells_exact : out.cells_skipped) += 1;
@@ -253,6 +262,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     state.filled[i] = radius.filled;
     state.Vt[i] = Vt;
     state.feedback[i] = radius.filled ? 0.0 : volume_feedback(ball, radius.R, Vt);
+    state.circumradius[i] = cell.circumradius;
   }
   for (int i = 0; i < count; ++i) {
     out.change = std::max(out.change, change[i]);

@@ -1,7 +1,7 @@
 // The skips of issue 4, each switched on and off on a case that exercises it: the Verlet list
 // (solver.neighbor_skin) and the symbolic-analysis reuse (solver.reuse_factorization) give the
-// same bits, the closed-form cap path (solver.cap_fast_path) the same state to the solve
-// tolerance. Each prints how often it skipped.
+// same bits, the closed-form cap path (solver.cap_fast_path) and the local cells
+// (solver.local_cells) the same state to the solve tolerance. Each prints how often it skipped.
 #include <catch2/catch.hpp>
 
 #include <sstream>
@@ -67,6 +67,30 @@ TEST_CASE("skip: reusing the symbolic analysis gives the bits of analysing every
   WARN("symbolic analyses: " << on.summary.symbolic_analyses << " with reuse, "
                              << off.summary.symbolic_analyses << " without, for "
                              << on.summary.hessians << " Hessians");
+}
+
+TEST_CASE("skip: local cells give the states of a CGAL tessellation per update", "[app][skips]") {
+  const ets::CaseResult on = run({"solver.local_cells=true"});
+  const ets::CaseResult off = run({"solver.local_cells=false"});
+  // Both runs have exact cells at every update; the cells' clip orders, and so their
+  // rounding, may differ where planes tie, and the solves carry that along: the same state to
+  // the solve tolerance (as for the closed-form caps below).
+  constexpr double kSameState = 1e-4;
+  for (std::size_t k = 0; k < on.rows.size(); ++k) {
+    INFO("increment " << k + 1);
+    CHECK(ets::test::rel_diff(on.rows[k].upper_punch_pressure, off.rows[k].upper_punch_pressure) <= kSameState);
+    CHECK(ets::test::rel_diff(on.rows[k].die_wall_pressure, off.rows[k].die_wall_pressure) <= kSameState);
+    CHECK(on.rows[k].residual_ratio <= 1e-6);
+  }
+  CHECK(on.rows.back().upper_punch_pressure > 0.0);
+  // Exercised: with the skip every update after the first clips locally; without it none does.
+  CHECK(off.summary.local_updates == 0);
+  CHECK(on.summary.local_updates > 0);
+  CHECK(on.summary.tessellations == 1);
+  CHECK(off.summary.tessellations == on.summary.local_updates + on.summary.tessellations);
+  WARN("local cells: " << on.summary.local_updates << " of " << off.summary.tessellations
+                       << " state updates without CGAL; cells " << on.summary.seconds.tessellation
+                       << " s with, " << off.summary.seconds.tessellation << " s without");
 }
 
 TEST_CASE("skip: the closed-form caps are the exact path's shape to roundoff", "[app][skips]") {

@@ -106,8 +106,10 @@ TEST_CASE("state update: a compaction gives the same curve with linearised volum
           "[protocol][state_update]") {
   // 40 of the demo's granules to D = 0.7 in 8 increments: the loose bed skips nearly every
   // cell; by the end the mean cell is below the densification volume and cells are exact.
+  // Without local cells, so that every exact update is a CGAL tessellation that the skip saves.
   const std::vector<std::string> common = {"loading.target_solid_fraction=0.7",
-                                           "loading.increments=8", "solver.max_seconds=0"};
+                                           "loading.increments=8", "solver.max_seconds=0",
+                                           "solver.local_cells=false"};
   std::vector<std::string> on = common;
   on.push_back("solver.linearised_volumes=true");
   const CaseSpec off_spec = demo_case(40, common), on_spec = demo_case(40, on);

@@ -35,6 +35,7 @@ struct SkipsRow {
   int increments_done = 0, evaluations = 0, hessians = 0;
   int neighbor_builds = 0, symbolic_analyses = 0;
   int cells_skipped = 0, cells_exact = 0, tessellations = 0;  ///< the linearised-volume counters
+  int local_updates = 0;  ///< state updates with local cells (solver.local_cells)
   double seconds = 0.0;           ///< median compaction time (tessellation + geometry + minimisation), s
   /// seconds over the defaults' seconds: what a default-on skip saves (> 1 when it is off)
   double ratio = 1.0;

@@ -25,6 +25,9 @@ struct ParticleState {
   /// Numerical, not model: the dimensionless stiffness c_i of the volume feedback a pass adds
   /// to Π (potential.h), an estimate of how strongly R_i would respond to a volume change.
   std::vector<double> feedback;
+  /// Numerical, not model: the circumradius of C_i at the last update (m), where the next
+  /// update's local cells start looking for neighbours (state_update.h).
+  std::vector<double> circumradius;
   int size() const { return static_cast<int>(R.size()); }
 };
 

@@ -16,14 +16,14 @@ namespace ets {
 
 /// F in the variables of a solver on it: z = x / length (length = R̄0) and F / (H̄·length²) per
 /// component, so that positions and forces are O(1). Exact cells at every update (no
-/// VolumeCache): F must be a function of x alone. The references must outlive this object.
+/// VolumeCache): F must be a function of x alone. Local cells (update_state) are exact too. The references must outlive this object.
 class ScaledConsistentForces {
  public:
   /// `Vpl_committed`: the last converged increment's Vpl (§3); `force_floor`:
-  /// PotentialData::force_floor (N).
+  /// PotentialData::force_floor (N); `local_cells`: update_state's.
   ScaledConsistentForces(const Bed& bed, const Container& container, const Material& material,
                          const std::vector<double>& Vpl_committed, double length,
-                         double force_floor);
+                         double force_floor, bool local_cells);
 
   /// F at z, and its residual ratio. `state` holds the R guesses of the update on entry and
   /// S(x) on a true return (unchanged otherwise). false: a centre outside the container, an
@@ -40,7 +40,8 @@ class ScaledConsistentForces {
   double force_scale() const { return scale_; }  ///< H̄·length², N
   double force_floor() const { return floor_; }
 
-  int state_updates() const { return state_updates_; }  ///< CGAL tessellations so far
+  int state_updates() const { return state_updates_; }  ///< state updates so far
+  int tessellations() const { return tessellations_; }  ///< of them, CGAL tessellations
   double seconds_tessellation() const { return seconds_tessellation_; }
   double seconds_geometry() const { return seconds_geometry_; }  ///< R solves and forces
 
@@ -50,7 +51,8 @@ class ScaledConsistentForces {
   const Material& material_;
   const std::vector<double>& Vpl_;
   double length_, scale_, floor_;
-  int state_updates_ = 0;
+  bool local_cells_;
+  int state_updates_ = 0, tessellations_ = 0;
   double seconds_tessellation_ = 0.0, seconds_geometry_ = 0.0;
 };
 

@@ -32,13 +32,15 @@ struct ConsistentNewtonOptions {
   /// (null: none). >= 0.
   std::ostream* progress = nullptr;
   double progress_seconds = 30.0;
+  bool local_cells = true;  ///< update_state's local cells
 };
 
 struct ConsistentNewtonSummary {
   bool converged = false;
   std::string message;            ///< why not converged
   int steps = 0;                  ///< accepted Newton steps
-  int state_updates = 0;          ///< state updates (CGAL tessellations), all uses
+  int state_updates = 0;          ///< state updates, all uses
+  int tessellations = 0;          ///< of them, CGAL tessellations (the others: local cells)
   double residual_ratio = 0.0;    ///< of the returned state (the start's when not converged)
   std::vector<double> history;    ///< residual ratio at the start and after every step
   double seconds_tessellation = 0.0, seconds_geometry = 0.0, seconds_factorization = 0.0;

@@ -27,13 +27,15 @@ struct ConsistentRelaxationOptions {
   /// stream: none).
   std::ostream* progress = nullptr;
   double progress_seconds = 30.0;
+  bool local_cells = true;  ///< update_state's local cells
 };
 
 struct ConsistentRelaxationSummary {
   bool converged = false;
   std::string message;                ///< FIRE's termination
   int steps = 0;                      ///< FIRE steps
-  int state_updates = 0;              ///< state updates (CGAL tessellations)
+  int state_updates = 0;              ///< state updates
+  int tessellations = 0;              ///< of them, CGAL tessellations (the others: local cells)
   double start_residual_ratio = 0.0;  ///< of the start (infinite when F does not exist there)
   double residual_ratio = 0.0;        ///< of the last point FIRE reached
   double seconds_tessellation = 0.0, seconds_geometry = 0.0;

@@ -48,6 +48,9 @@ struct LoadSteppingOptions {
   /// Skip the cells whose volume cannot change the state (state_update.h, VolumeCache):
   /// linearised volumes between exact ones, CGAL only when many cells need recomputing.
   bool linearised_volumes = false;
+  /// Clip each cell locally from the neighbours within the reach of its last circumradius
+  /// instead of a CGAL tessellation, once the state has circumradii (state_update.h).
+  bool local_cells = true;
   /// Once the updated state of a stagger pass has a residual ratio <= this (and it carries
   /// load, under displacement control), Newton on the consistent forces (consistent_newton.h)
   /// finishes the increment; the stagger's next pass and update then check §7's test as
@@ -116,6 +119,7 @@ struct CompactionSummary {
   int cells_skipped = 0;   ///< particle updates from a linearised volume, without the cell
   int cells_exact = 0;     ///< particle updates from an exact cell
   int tessellations = 0;   ///< CGAL tessellations of the whole bed
+  int local_updates = 0;   ///< state updates whose cells were clipped locally (no CGAL)
 };
 
 class WarmStart;

@@ -1,7 +1,8 @@
 #pragma once
-// Step 3 of a load increment (ets-model.md §7): tessellate (CGAL), then per particle
-// V_i → P̄_i (§2) → Vpl_i (§3) → Vt_i → R_i (§4). With a VolumeCache, only the cells whose
-// volume can matter are recomputed (docs/numerics.md, "Linearised cell volumes").
+// Step 3 of a load increment (ets-model.md §7): the cells (CGAL, or local clips seeded by the
+// last update), then per particle V_i → P̄_i (§2) → Vpl_i (§3) → Vt_i → R_i (§4). With a
+// VolumeCache, only the cells whose volume can matter are recomputed (docs/numerics.md,
+// "Linearised cell volumes").
 #include <string>
 #include <vector>
 
@@ -38,22 +39,29 @@ struct VolumeCache {
 /// Updates `state` in place from the positions of `bed`. `Vpl_committed` holds the plastic
 /// volumes of the last converged increment. An empty `state` is initialised (change = +inf).
 ///
-/// Without `cache` every cell is exact (one CGAL tessellation). With it, a particle whose
-/// linearised volume V_lin minus its error bound lies above its critical volume (where P̄ = H̄,
-/// Vpl = Vpl^n and the particle does not fill its cell, whatever V is) is updated without its
-/// cell: the same P̄, Vpl, Vt, and R from the planes of every particle within the interaction
-/// cutoff (exact), but state.V = V_lin. The others get exact cells: clipped locally, or by one
+/// The cells: with `local_cells` and a state that holds the circumradii of an earlier update,
+/// each cell is clipped on its own from the particles a neighbour grid finds within the
+/// interaction cutoff of kCellSeedMargin times its last circumradius, widened until the cell
+/// lies within it (exact; parallel, no CGAL). Otherwise one CGAL tessellation gives them all.
+///
+/// With `cache`, a particle whose linearised volume V_lin minus its error bound lies above its
+/// critical volume (where P̄ = H̄, Vpl = Vpl^n and the particle does not fill its cell, whatever
+/// V is) is updated without its cell: the same P̄, Vpl, Vt, and R from the planes of every
+/// particle within the interaction cutoff (exact), but state.V = V_lin. The others get exact
+/// cells: clipped locally (seeded by the cache when the state has no circumradii), or by one
 /// CGAL tessellation when more than kRetessellateShare of the bed needs them. The result
 /// equals the uncached one to rounding, as long as the bound holds (numerics.md).
 StateUpdateSummary update_state(const Bed& bed, const Container& container,
                                 const Material& material,
                                 const std::vector<double>& Vpl_committed, ParticleState& state,
-                                VolumeCache* cache = nullptr);
+                                VolumeCache* cache = nullptr, bool local_cells = true);
 
-/// Above this share of particles that need an exact cell, one CGAL tessellation of the whole
-/// bed replaces the local clips. A local clip (grid candidates within the cutoff) measured 1.27
-/// times the CGAL cost per cell on 1000 granules (numerics.md), so CGAL wins above ~0.79; it
-/// also renews every reference, hence a little below.
+/// A local cell first gathers the particles within the interaction cutoff of this many times
+/// its last circumradius: wider than any change in one relaxation step or pass, so a second
+/// gathering is rare, and narrow enough that few candidates cut nothing (numerics.md).
+inline constexpr double kCellSeedMargin = 1.1;
+/// Without seeds, above this share of particles that need an exact cell, one CGAL
+/// tessellation of the whole bed replaces the local clips (it also renews every reference).
 inline constexpr double kRetessellateShare = 0.75;
 /// A particle whose reference faces moved by more than this times R0_i relative to it (the
 /// LinearisedVolume::max_shift) gets an exact cell: the bound is second order only for small
