@@ -11,13 +11,13 @@ namespace ets {
 BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double cell_volume,
                              double circumradius, double Vt, double R_guess) {
   assert(Vt > 0.0 && cell_volume > 0.0);
-  if (Vt >= cell_volume * (1.0 - kFilledTolerance)) return {circumradius, true, 0};
+  if (Vt >= cell_volume * (1.0 - kFilledTolerance)) return {circumradius, true, 0, {}};
 
   // vol(B ∩ C) <= vol(B), so the free ball of volume Vt is a lower bound; at the circumradius
   // the ball covers C, which holds more than Vt.
   double lo = std::cbrt(3.0 * Vt / (4.0 * M_PI));
   double hi = circumradius;
-  if (lo >= hi) return {circumradius, true, 0};
+  if (lo >= hi) return {circumradius, true, 0, {}};
   // The solve converges in R, not only in volume: near filling vol(R) is flat (∂vol/∂R, the
   // free area, tends to 0), so a volume test would leave R loose by orders of magnitude more
   // than the stagger tolerance it is compared with. Stop when the Newton step or the bracket
@@ -30,7 +30,8 @@ BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double c
   BallRadius out;
   for (int it = 1; it <= kMaxIterations; ++it) {
     out.iterations = it;
-    const ClippedBall b = clip_ball(R, cell_planes);
+    out.ball = clip_ball(R, cell_planes);
+    const ClippedBall& b = out.ball;
     const double f = b.volume - Vt;
     if (std::abs(f) <= kVolumeRounding * Vt) break;
     (f > 0.0 ? hi : lo) = R;

@@ -251,7 +251,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
                                   ? cell.radius
                                   : solve_ball_radius(planes, V, cell.circumradius, Vt, state.R[i]);
     change[i] = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
-    const ClippedBall ball = radius.filled ? ClippedBall{} : clip_ball(radius.R, planes);
+    const ClippedBall& ball = radius.ball;  // within 1e-14 of radius.R: the feedback's estimate
     const double free_area = radius.filled ? 0.0 : ball.free_area;
     volume_change[i] = std::max(relative_change(state.P[i], P),
                                 free_area * std::abs(radius.R - state.R[i]) / Vt);

@@ -33,6 +33,14 @@ TEST_CASE("R solve inverts the clipped volume from caps to impingement", "[geome
     CHECK_FALSE(r.filled);
     // The solve converges in R to ~1e-14; 1e-12 leaves margin for the flat volume near Rc.
     CHECK(r.R == Approx(R_true).epsilon(1e-12));
+    // The shape it returns is the ball at (within 1e-14 of) the solved R: the same volume,
+    // free area and faces as clipping again at R, to the solve's tolerance with margin.
+    const ClippedBall again = clip_ball(r.R, planes);
+    CHECK(r.ball.volume == Approx(again.volume).epsilon(1e-12));
+    CHECK(r.ball.free_area == Approx(again.free_area).epsilon(1e-12));
+    REQUIRE(r.ball.faces.size() == again.faces.size());
+    for (std::size_t f = 0; f < again.faces.size(); ++f)
+      CHECK(r.ball.faces[f].area == Approx(again.faces[f].area).epsilon(1e-12));
   }
 }
 
@@ -43,6 +51,7 @@ TEST_CASE("the filled rule: Vt within 1e-12 of V fills the cell", "[geometry][ba
   const BallRadius tie = solve_ball_radius(planes, V, Rc, V * (1 - 0.5e-12), 1.0);
   CHECK(tie.filled);
   CHECK(tie.R == Rc);
+  CHECK(tie.ball.faces.empty());  // a filled particle has no ball of its own
   const BallRadius below = solve_ball_radius(planes, V, Rc, V * (1 - 1e-6), 1.0);
   CHECK_FALSE(below.filled);
   CHECK(below.R < Rc);

@@ -2,6 +2,7 @@
 // The R solve of ets-model.md §4: the radius at which the truncated ball fills a target volume.
 #include <vector>
 
+#include "ets/geometry/ball_clip.h"
 #include "ets/geometry/plane.h"
 
 namespace ets {
@@ -14,6 +15,9 @@ struct BallRadius {
   double R = 0.0;       ///< m
   bool filled = false;  ///< Ω = C and R is the circumradius of C
   int iterations = 0;   ///< safeguarded Newton iterations
+  /// B(0, R') ∩ C at the last radius R' the solve evaluated, within its tolerance (1e-14) of R,
+  /// so that the caller need not clip the ball once more; empty when filled.
+  ClippedBall ball;
 };
 
 /// Solves vol(B(0, R) ∩ C) = Vt for R, where C = ∩ {y·n <= h} over `cell_planes` has volume
