@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "ets/geometry/ball_clip.h"
 #include "ets/mechanics/contact_planes.h"
@@ -24,7 +25,8 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
 
   PotentialResult out;
   out.force.assign(n, Vec3::Zero());
-  const ContactPlanes contacts(*data.container, *data.R0, *data.R, x, data.neighbors);
+  std::optional<ContactPlanes> contacts;
+  if (!data.shapes) contacts.emplace(*data.container, *data.R0, *data.R, x, data.neighbors);
 
   // One parallel region (each region ends in a barrier, which costs a time slice when another
   // process holds a core). In it: the geometry of each particle, its face terms appended to its
@@ -85,8 +87,10 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       // (Tried, session 12: Π of the ball cut by the wall at h < 0, finite and smooth across the
       // wall; at D 0.82 the frozen passes then found minima beyond the punches; docs/model.md.)
       const bool inside = data.container->contains(x[i]);
-      const bool separate = inside && contacts.planes(i, planes);
-      const ClippedBall ball = separate ? clip_ball((*data.R)[i], planes, data.cap_fast_path) : ClippedBall{};
+      const bool separate = inside && (data.shapes || contacts->planes(i, planes));
+      ClippedBall clipped;
+      if (separate && !data.shapes) clipped = clip_ball((*data.R)[i], planes, data.cap_fast_path);
+      const ClippedBall& ball = data.shapes ? (*data.shapes)[i] : clipped;
       Slot& s = slots[i];
       if (!separate) {
         s.ok = false;

@@ -22,14 +22,20 @@ bool ScaledConsistentForces::evaluate(const Eigen::VectorXd& z, ParticleState& s
   at.x = positions(z);
   if (container_.first_outside(at.x) >= 0) return false;
   ParticleState trial = state;
-  const StateUpdateSummary up = update_state(at, container_, material_, Vpl_, trial, nullptr, local_cells_);
+  StateUpdateOptions o;
+  o.local_cells = local_cells_;
+  std::vector<ClippedBall> shapes;
+  o.shapes = &shapes;
+  const StateUpdateSummary up = update_state(at, container_, material_, Vpl_, trial, o);
   ++state_updates_;
   tessellations_ += up.tessellated;
   seconds_tessellation_ += up.seconds_tessellation;
   seconds_geometry_ += up.seconds_radius;
   if (!up.ok) return false;
   const auto t0 = std::chrono::steady_clock::now();
+  // The forces of the shapes the update has just made (the potential would clip the same).
   PotentialData data{&container_, &bed_.R0, &trial.R, &trial.P, nullptr, nullptr, nullptr, floor_};
+  data.shapes = &shapes;
   const PotentialResult r = evaluate_potential(data, at.x);
   seconds_geometry_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -480,9 +480,10 @@ class IncrementSolver {
 
   StateUpdateSummary update(const Bed& bed, const Container& container,
                             const std::vector<double>& Vpl_committed, ParticleState& state) {
-    const StateUpdateSummary up = update_state(bed, container, material_, Vpl_committed, state,
-                                               options_.linearised_volumes ? &volumes_ : nullptr,
-                                               options_.local_cells);
+    StateUpdateOptions o;
+    o.cache = options_.linearised_volumes ? &volumes_ : nullptr;
+    o.local_cells = options_.local_cells;
+    const StateUpdateSummary up = update_state(bed, container, material_, Vpl_committed, state, o);
     summary_.seconds_tessellation += up.seconds_tessellation;
     summary_.seconds_geometry += up.seconds_radius;
     summary_.cells_skipped += up.cells_skipped;

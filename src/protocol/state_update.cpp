@@ -154,7 +154,8 @@ std::vector<double> starting_plastic_volumes(const Bed& bed, std::vector<double>
 StateUpdateSummary update_state(const Bed& bed, const Container& container,
                                 const Material& material,
                                 const std::vector<double>& Vpl_committed, ParticleState& state,
-                                VolumeCache* cache, bool local_cells) {
+                                const StateUpdateOptions& options) {
+  VolumeCache* const cache = options.cache;
   StateUpdateSummary out;
   const int n = bed.size();
   const bool first = state.size() != n;
@@ -167,7 +168,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
   }
   // Seeds of local cells: the circumradii of the last update (a state read back from a file
   // lacks them, as it lacks the derived Vt and feedback).
-  const bool seeded = local_cells && static_cast<int>(state.circumradius.size()) == n;
+  const bool seeded = options.local_cells && static_cast<int>(state.circumradius.size()) == n;
   state.Vt.resize(n);
   state.feedback.resize(n);
   state.circumradius.resize(n);
@@ -236,6 +237,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
   // Each particle in parallel into its own slots; the largest changes are taken serially
   // after, in index order (the same bits for every thread count).
   std::vector<double> change(count), volume_change(count);
+  if (options.shapes) options.shapes->assign(count, ClippedBall{});
 #pragma omp parallel for schedule(dynamic, 16) if (count >= kMinParallelParticles)
   for (int i = 0; i < count; ++i) {
     const CellInput& cell = cells[i];
@@ -247,7 +249,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     const double Vt = target_volume(material, Vpl, P);
 
     const std::vector<ClipPlane>& planes = cell.planes;
-    const BallRadius radius = cell.skipped
+    BallRadius radius = cell.skipped
                                   ? cell.radius
                                   : solve_ball_radius(planes, V, cell.circumradius, Vt, state.R[i]);
     change[i] = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
@@ -263,6 +265,10 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     state.Vt[i] = Vt;
     state.feedback[i] = radius.filled ? 0.0 : volume_feedback(ball, radius.R, Vt);
     state.circumradius[i] = cell.circumradius;
+    if (options.shapes) {
+      // A filled particle is its cell: the ball at the circumradius, which every plane cuts.
+      (*options.shapes)[i] = radius.filled ? clip_ball(radius.R, planes) : std::move(radius.ball);
+    }
   }
   for (int i = 0; i < count; ++i) {
     out.change = std::max(out.change, change[i]);

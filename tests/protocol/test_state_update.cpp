@@ -10,6 +10,7 @@
 
 #include "ets/app/run_case.h"
 #include "ets/io/case_file.h"
+#include "ets/mechanics/potential.h"
 #include "ets/parallel.h"
 #include "ets/protocol/initial_bed.h"
 #include "ets/protocol/state_update.h"
@@ -51,7 +52,7 @@ TEST_CASE("state update: linearised volumes give the exact path's state", "[prot
   ParticleState plain, skipped;
   VolumeCache cache;
   REQUIRE(update_state(bed, die, spec.material, Vpl, plain).ok);
-  const StateUpdateSummary first = update_state(bed, die, spec.material, Vpl, skipped, &cache);
+  const StateUpdateSummary first = update_state(bed, die, spec.material, Vpl, skipped, {&cache});
   REQUIRE(first.ok);
   CHECK(first.tessellated);  // an empty cache: one tessellation, every cell exact
   CHECK(first.cells_exact == bed.size());
@@ -66,7 +67,7 @@ TEST_CASE("state update: linearised volumes give the exact path's state", "[prot
   set_thread_count(1);
   VolumeCache cache2 = cache;
   ParticleState skipped2 = skipped;
-  const StateUpdateSummary up = update_state(bed, die, spec.material, Vpl, skipped, &cache);
+  const StateUpdateSummary up = update_state(bed, die, spec.material, Vpl, skipped, {&cache});
   REQUIRE(up.ok);
   WARN("second update: " << up.cells_skipped << " skipped, " << up.cells_exact << " exact");
   CHECK_FALSE(up.tessellated);
@@ -94,7 +95,7 @@ TEST_CASE("state update: linearised volumes give the exact path's state", "[prot
 
   // The same bits with two threads.
   set_thread_count(2);
-  const StateUpdateSummary up2 = update_state(bed, die, spec.material, Vpl, skipped2, &cache2);
+  const StateUpdateSummary up2 = update_state(bed, die, spec.material, Vpl, skipped2, {&cache2});
   CHECK(up2.cells_skipped == up.cells_skipped);
   CHECK(skipped2.R == skipped.R);
   CHECK(skipped2.V == skipped.V);
@@ -142,4 +143,53 @@ TEST_CASE("state update: a compaction gives the same curve with linearised volum
     CHECK(std::abs(with.rows[k].upper_punch_pressure - off.rows[k].upper_punch_pressure) <=
           kPressure * scale);
   }
+}
+
+TEST_CASE("state update: its shapes give the potential's forces without clipping again",
+          "[protocol][state_update]") {
+  // A squeezed 150-granule die bed: caps, impinged balls and filled cells. The update's
+  // shapes come from each cell's planes, the potential's own from its neighbour search: the
+  // same Ω_i, with the rounding of another plane set.
+  const CaseSpec spec = demo_case(150);
+  InitialBed initial = make_initial_bed(spec);
+  Bed bed = initial.bed;
+  Container die = initial.container;
+  constexpr double kSqueeze = 0.65;
+  die.hi.z() *= kSqueeze;
+  for (Vec3& p : bed.x) p.z() *= kSqueeze;
+  std::vector<double> Vpl(bed.size());
+  for (int i = 0; i < bed.size(); ++i) Vpl[i] = initial_volume(bed.R0[i]);
+  ParticleState state;
+  REQUIRE(update_state(bed, die, spec.material, Vpl, state).ok);
+  std::vector<ClippedBall> shapes;
+  StateUpdateOptions o;
+  o.shapes = &shapes;
+  REQUIRE(update_state(bed, die, spec.material, Vpl, state, o).ok);  // seeded: local cells
+  REQUIRE(static_cast<int>(shapes.size()) == bed.size());
+
+  PotentialData own{&die, &bed.R0, &state.R, &state.P, nullptr, nullptr, nullptr, 0.0};
+  PotentialData given = own;
+  given.shapes = &shapes;
+  const PotentialResult a = evaluate_potential(own, bed.x);
+  const PotentialResult b = evaluate_potential(given, bed.x);
+  REQUIRE(a.valid);
+  REQUIRE(b.valid);
+  int filled = 0;
+  for (char f : state.filled) filled += f;
+  WARN(filled << " filled, " << a.impinged << " impinged of " << bed.size());
+  CHECK(filled > 0);
+  CHECK(a.impinged > filled);
+  CHECK(b.impinged == a.impinged);
+  CHECK(b.contacts == a.contacts);
+  // Face areas and centroids from two plane sets agree to ~1e-13 of R² and R (the exact
+  // path's roundoff, test_skips.cpp); a force is P̄·S per face, so the forces agree to that
+  // times H̄ R0², and the energy (Σ P̄ × removed volume) to that relative.
+  constexpr double kRoundoff = 1e-12;
+  const double force_scale = spec.material.hardness * bed.R0[0] * bed.R0[0];
+  double worst = 0.0;
+  for (int i = 0; i < bed.size(); ++i) worst = std::max(worst, (a.force[i] - b.force[i]).norm());
+  CHECK(worst <= kRoundoff * force_scale);
+  CHECK(relative(a.energy, b.energy) <= kRoundoff);
+  for (int w = 0; w < kWallCount; ++w)
+    CHECK(std::abs(a.wall_force[w] - b.wall_force[w]) <= kRoundoff * force_scale * bed.size());
 }

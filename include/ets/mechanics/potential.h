@@ -56,6 +56,10 @@ struct PotentialData {
   const NeighborList* neighbors = nullptr;
   /// false: every ball with a contact takes clip_ball's exact path (solver.cap_fast_path).
   bool cap_fast_path = true;
+  /// Optional: Ω_i at R_i of every particle, made by the caller (a state update's shapes,
+  /// from the planes of each cell): then no ball is clipped here and no neighbours are
+  /// searched. Their faces must be those clip_ball would give at R_i.
+  const std::vector<ClippedBall>* shapes = nullptr;
 };
 
 /// The force floor of a bed, in units of H̄·R̄0²: at least kForceFloor (the force on a contact of

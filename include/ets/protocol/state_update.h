@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "ets/geometry/ball_clip.h"
 #include "ets/geometry/container.h"
 #include "ets/geometry/linearised_volume.h"
 #include "ets/mechanics/bed.h"
@@ -36,25 +37,34 @@ struct VolumeCache {
   std::vector<VolumeReference> references;
 };
 
+struct StateUpdateOptions {
+  VolumeCache* cache = nullptr;  ///< linearised volumes (below); null: every cell exact
+  bool local_cells = true;       ///< local cells once the state has circumradii (below)
+  /// When given, filled with Ω_i = B(x_i, R_i) ∩ C_i of every particle updated (the shape the
+  /// potential clips at the new R_i, from the cell's planes), for PotentialData::shapes.
+  std::vector<ClippedBall>* shapes = nullptr;
+};
+
 /// Updates `state` in place from the positions of `bed`. `Vpl_committed` holds the plastic
 /// volumes of the last converged increment. An empty `state` is initialised (change = +inf).
 ///
-/// The cells: with `local_cells` and a state that holds the circumradii of an earlier update,
-/// each cell is clipped on its own from the particles a neighbour grid finds within the
+/// The cells: with `options.local_cells` and a state that holds the circumradii of an earlier
+/// update, each cell is clipped on its own from the particles a neighbour grid finds within the
 /// interaction cutoff of kCellSeedMargin times its last circumradius, widened until the cell
 /// lies within it (exact; parallel, no CGAL). Otherwise one CGAL tessellation gives them all.
 ///
-/// With `cache`, a particle whose linearised volume V_lin minus its error bound lies above its
-/// critical volume (where P̄ = H̄, Vpl = Vpl^n and the particle does not fill its cell, whatever
-/// V is) is updated without its cell: the same P̄, Vpl, Vt, and R from the planes of every
-/// particle within the interaction cutoff (exact), but state.V = V_lin. The others get exact
-/// cells: clipped locally (seeded by the cache when the state has no circumradii), or by one
-/// CGAL tessellation when more than kRetessellateShare of the bed needs them. The result
-/// equals the uncached one to rounding, as long as the bound holds (numerics.md).
+/// With `options.cache`, a particle whose linearised volume V_lin minus its error bound lies
+/// above its critical volume (where P̄ = H̄, Vpl = Vpl^n and the particle does not fill its
+/// cell, whatever V is) is updated without its cell: the same P̄, Vpl, Vt, and R from the
+/// planes of every particle within the interaction cutoff (exact), but state.V = V_lin. The
+/// others get exact cells: clipped locally (seeded by the cache when the state has no
+/// circumradii), or by one CGAL tessellation when more than kRetessellateShare of the bed
+/// needs them. The result equals the uncached one to rounding, as long as the bound holds
+/// (numerics.md).
 StateUpdateSummary update_state(const Bed& bed, const Container& container,
                                 const Material& material,
                                 const std::vector<double>& Vpl_committed, ParticleState& state,
-                                VolumeCache* cache = nullptr, bool local_cells = true);
+                                const StateUpdateOptions& options = {});
 
 /// A local cell first gathers the particles within the interaction cutoff of this many times
 /// its last circumradius: wider than any change in one relaxation step or pass, so a second
