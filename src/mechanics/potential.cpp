@@ -78,6 +78,9 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       towards.resize(threads);
     }
     std::vector<FaceTerm>& own_terms = terms[t];
+    // Room for a dense bed's faces (≈ 14 per particle at D 0.77) of an even share of particles.
+    constexpr int kFacesPerParticle = 16;
+    own_terms.reserve(static_cast<std::size_t>(kFacesPerParticle) * (n / threads + 1));
     std::vector<ClipPlane> planes;
 #pragma omp for schedule(dynamic, 16)
     for (int i = 0; i < n; ++i) {

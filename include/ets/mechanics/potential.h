@@ -58,7 +58,7 @@ struct PotentialData {
   bool cap_fast_path = true;
   /// Optional: Ω_i at R_i of every particle, made by the caller (a state update's shapes,
   /// from the planes of each cell): then no ball is clipped here and no neighbours are
-  /// searched. Their faces must be those clip_ball would give at R_i.
+  /// searched (nor is cap_fast_path read). Their faces must be those clip_ball would give at R_i.
   const std::vector<ClippedBall>* shapes = nullptr;
 };
 
