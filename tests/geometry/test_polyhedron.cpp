@@ -1,6 +1,7 @@
 // ConvexPolyhedron: box, half-space clipping, volume, face loops.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -52,6 +53,18 @@ void check_well_formed(const ConvexPolyhedron& p, double tol) {
     closure += nw;
   }
   CHECK(closure.norm() <= tol);
+  // vertices() lists each point of the loops once, and nothing else.
+  auto less = [](const Vec3& a, const Vec3& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  };
+  std::vector<Vec3> from_loops;
+  for (const PolyFace& f : p.faces())
+    for (const Vec3& v : p.loop(f)) from_loops.push_back(v);
+  std::sort(from_loops.begin(), from_loops.end(), less);
+  from_loops.erase(std::unique(from_loops.begin(), from_loops.end()), from_loops.end());
+  std::vector<Vec3> listed = p.vertices();
+  std::sort(listed.begin(), listed.end(), less);
+  CHECK(listed == from_loops);
 }
 
 ClipPlane plane(const Vec3& n, double h, int id = 0) { return ClipPlane{n.normalized(), h, id}; }
@@ -63,6 +76,7 @@ TEST_CASE("box: volume, faces and circumradius", "[polyhedron]") {
   const Vec3 hi(2.0, 1.5, 1.0);
   const ConvexPolyhedron box = ConvexPolyhedron::box(lo, hi);
   REQUIRE(box.faces().size() == 6);
+  CHECK(box.vertices().size() == 8);
   CHECK(box.volume() == Approx(3.0 * 2.0 * 3.0).epsilon(kExact));
   CHECK(surface_area(box) == Approx(2.0 * (6.0 + 9.0 + 6.0)).epsilon(kExact));
   for (const PolyFace& f : box.faces()) CHECK(f.id == ets::kBoundingFaceId);
@@ -97,6 +111,7 @@ TEST_CASE("clipping a corner of the unit cube gives the tetrahedron", "[polyhedr
   REQUIRE(p.clip(plane(Vec3(1, 1, 1), 1.0 / std::sqrt(3.0), 3)));
   CHECK(p.volume() == Approx(1.0 / 6.0).epsilon(kExact));
   REQUIRE(p.faces().size() == 4);
+  CHECK(p.vertices().size() == 4);  // each once, none of the cut-off corners
   for (const PolyFace& f : p.faces()) CHECK(f.size == 3);
   check_well_formed(p, kExact);
   CHECK(surface_area(p) == Approx(1.5 + std::sqrt(3.0) / 2.0).epsilon(kExact));
@@ -158,6 +173,7 @@ TEST_CASE("face areas of a clipped cube", "[polyhedron]") {
   REQUIRE(p.clip(plane(Vec3(1, 1, 0), 1.0 / std::sqrt(2.0), 4)));
   CHECK(p.volume() == Approx(0.5).epsilon(kExact));
   REQUIRE(p.faces().size() == 5);
+  CHECK(p.vertices().size() == 6);
   for (const PolyFace& f : p.faces()) {
     if (f.id == 4)
       CHECK(area(p, f) == Approx(std::sqrt(2.0)).epsilon(kExact));
