@@ -14,6 +14,7 @@
 #include "ets/io/case_file.h"
 #include "ets/mechanics/contact_planes.h"
 #include "ets/mechanics/neighbor_list.h"
+#include "ets/mechanics/potential.h"
 #include "ets/mechanics/stiffness.h"
 #include "ets/parallel.h"
 #include "ets/protocol/initial_bed.h"
@@ -142,15 +143,38 @@ TEST_CASE("parallel kernels: a squeezed die bed gives the same bits with 1 and 2
     // A second update (finite changes, warm-started R solves) as in a stagger pass.
     for (Vec3& p : bed.x) p.z() *= 0.999;
     container.hi.z() *= 0.999;
+    // It clips local cells (seeded by the first update's circumradii) and hands its shapes on.
+    std::vector<ClippedBall> shapes1, shapes2;
+    StateUpdateOptions o1, o2;
+    o1.shapes = &shapes1;
+    o2.shapes = &shapes2;
     set_thread_count(1);
-    const StateUpdateSummary v1 = update_state(bed, container, spec.material, Vpl, s1);
+    const StateUpdateSummary v1 = update_state(bed, container, spec.material, Vpl, s1, o1);
     set_thread_count(2);
-    const StateUpdateSummary v2 = update_state(bed, container, spec.material, Vpl, s2);
+    const StateUpdateSummary v2 = update_state(bed, container, spec.material, Vpl, s2, o2);
     REQUIRE(v1.ok);
+    CHECK_FALSE(v1.tessellated);
     CHECK(v1.change > 0.0);
     CHECK(v1.change == v2.change);
     CHECK(v1.volume_change == v2.volume_change);
     same(s1.R, s2.R, "R after a second update");
+    same(s1.V, s2.V, "V of local cells");
+    same(s1.circumradius, s2.circumradius, "circumradii of local cells");
+    REQUIRE(shapes1.size() == shapes2.size());
+    for (std::size_t i = 0; i < shapes1.size(); ++i) {
+      CHECK(shapes1[i].volume == shapes2[i].volume);
+      CHECK(shapes1[i].free_area == shapes2[i].free_area);
+      CHECK(shapes1[i].faces.size() == shapes2[i].faces.size());
+    }
+    PotentialData given{&container, &bed.R0, &s1.R, &s1.P, nullptr, nullptr, nullptr, 0.0};
+    given.shapes = &shapes1;
+    set_thread_count(1);
+    const PotentialResult f1 = evaluate_potential(given, bed.x);
+    set_thread_count(2);
+    const PotentialResult f2 = evaluate_potential(given, bed.x);
+    REQUIRE(f1.valid);
+    CHECK(f1.energy == f2.energy);
+    for (int i = 0; i < bed.size(); ++i) CHECK(f1.force[i] == f2.force[i]);
   }
 
   SECTION("potential and Hessian, with the volume feedback") {
