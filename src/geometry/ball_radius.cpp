@@ -21,9 +21,9 @@ BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double c
   // The solve converges in R, not only in volume: near filling vol(R) is flat (∂vol/∂R, the
   // free area, tends to 0), so a volume test would leave R loose by orders of magnitude more
   // than the stagger tolerance it is compared with. Stop when the Newton step or the bracket
-  // is below kRadiusTolerance·R, or the volume is exact to rounding. R stays at the last radius
-  // evaluated (a Newton step below the tolerance bounds its error), so that the ball returned
-  // is the ball at R.
+  // is below kRadiusTolerance·R, or the volume is exact to rounding. (Session 13 tried keeping
+  // R at the last radius evaluated, so that the ball returned is exactly at R: one more of 24
+  // stability runs then failed, so R takes the final Newton step.)
   constexpr double kRadiusTolerance = 1e-14;
   constexpr double kVolumeRounding = 1e-16;
   constexpr int kMaxIterations = 200;
@@ -38,7 +38,10 @@ BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double c
     if (std::abs(f) <= kVolumeRounding * Vt) break;
     (f > 0.0 ? hi : lo) = R;
     const double newton = (b.free_area > 0.0) ? R - f / b.free_area : lo - 1.0;
-    if (newton > lo && newton < hi && std::abs(newton - R) <= kRadiusTolerance * R) break;
+    if (newton > lo && newton < hi && std::abs(newton - R) <= kRadiusTolerance * R) {
+      R = newton;
+      break;
+    }
     if (hi - lo <= kRadiusTolerance * hi) break;
     if (it == kMaxIterations) break;
     R = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);

@@ -253,7 +253,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
                             ? cell.radius
                             : solve_ball_radius(planes, V, cell.circumradius, Vt, state.R[i]);
     change[i] = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
-    const ClippedBall& ball = radius.ball;  // the ball at radius.R (the solve's last clip)
+    const ClippedBall& ball = radius.ball;  // within 1e-14 R of radius.R (the solve's last clip)
     const double free_area = radius.filled ? 0.0 : ball.free_area;
     volume_change[i] = std::max(relative_change(state.P[i], P),
                                 free_area * std::abs(radius.R - state.R[i]) / Vt);

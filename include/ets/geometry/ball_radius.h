@@ -15,8 +15,8 @@ struct BallRadius {
   double R = 0.0;       ///< m
   bool filled = false;  ///< Ω = C and R is the circumradius of C
   int iterations = 0;   ///< safeguarded Newton iterations
-  /// B(0, R) ∩ C (the solve's last evaluation), so that the caller need not clip the ball once
-  /// more; empty when filled.
+  /// B(0, R') ∩ C at the last radius R' the solve evaluated, within its tolerance (1e-14 R) of
+  /// R, so that the caller need not clip the ball once more; empty when filled.
   ClippedBall ball;
 };
 

@@ -56,8 +56,8 @@ struct PotentialData {
   const NeighborList* neighbors = nullptr;
   /// false: every ball with a contact takes clip_ball's exact path (solver.cap_fast_path).
   bool cap_fast_path = true;
-  /// Optional: Ω_i at R_i of every particle, made by the caller (a state update's shapes,
-  /// from the planes of each cell): then no ball is clipped here and no neighbours are
+  /// Optional: Ω_i at R_i (to 1e-14) of every particle, made by the caller (a state update's
+  /// shapes, from the planes of each cell): then no ball is clipped here and no neighbours are
   /// searched (nor is cap_fast_path read). Their faces must be those clip_ball would give at R_i.
   const std::vector<ClippedBall>* shapes = nullptr;
 };

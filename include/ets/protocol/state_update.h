@@ -41,7 +41,8 @@ struct StateUpdateOptions {
   VolumeCache* cache = nullptr;  ///< linearised volumes (below); null: every cell exact
   bool local_cells = true;       ///< local cells once the state has circumradii (below)
   /// When given, filled with Ω_i = B(x_i, R_i) ∩ C_i of every particle updated (the shape the
-  /// potential clips at the new R_i, from the cell's planes), for PotentialData::shapes.
+  /// potential clips at the new R_i, from the cell's planes, at the R solve's last radius
+  /// within 1e-14 R_i of R_i), for PotentialData::shapes.
   std::vector<ClippedBall>* shapes = nullptr;
 };
 
