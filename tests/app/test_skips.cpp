@@ -41,6 +41,20 @@ void same_rows(const ets::CaseResult& a, const ets::CaseResult& b) {
   for (int i = 0; i < a.bed.size(); ++i) CHECK(a.bed.x[i] == b.bed.x[i]);
 }
 
+// Both runs solve to residual 1e-6 and stagger 1e-6 from the same start along paths that
+// differ by roundoff: the same state to ~1e-5 at worst (as FIRE against L-BFGS).
+void same_state(const ets::CaseResult& on, const ets::CaseResult& off) {
+  constexpr double kSameState = 1e-4;
+  for (std::size_t k = 0; k < on.rows.size(); ++k) {
+    INFO("increment " << k + 1);
+    CHECK(ets::test::rel_diff(on.rows[k].upper_punch_pressure, off.rows[k].upper_punch_pressure) <= kSameState);
+    CHECK(ets::test::rel_diff(on.rows[k].die_wall_pressure, off.rows[k].die_wall_pressure) <= kSameState);
+    CHECK(on.rows[k].residual_ratio <= 1e-6);
+    CHECK(off.rows[k].residual_ratio <= 1e-6);
+  }
+  CHECK(on.rows.back().upper_punch_pressure > 0.0);
+}
+
 }  // namespace
 
 TEST_CASE("skip: the Verlet list gives the bits of a grid per evaluation", "[app][skips]") {
@@ -73,16 +87,8 @@ TEST_CASE("skip: local cells give the states of a CGAL tessellation per update",
   const ets::CaseResult on = run({"solver.local_cells=true"});
   const ets::CaseResult off = run({"solver.local_cells=false"});
   // Both runs have exact cells at every update; the cells' clip orders, and so their
-  // rounding, may differ where planes tie, and the solves carry that along: the same state to
-  // the solve tolerance (as for the closed-form caps below).
-  constexpr double kSameState = 1e-4;
-  for (std::size_t k = 0; k < on.rows.size(); ++k) {
-    INFO("increment " << k + 1);
-    CHECK(ets::test::rel_diff(on.rows[k].upper_punch_pressure, off.rows[k].upper_punch_pressure) <= kSameState);
-    CHECK(ets::test::rel_diff(on.rows[k].die_wall_pressure, off.rows[k].die_wall_pressure) <= kSameState);
-    CHECK(on.rows[k].residual_ratio <= 1e-6);
-  }
-  CHECK(on.rows.back().upper_punch_pressure > 0.0);
+  // rounding, may differ where planes tie, and the solves carry that along.
+  same_state(on, off);
   // Exercised: with the skip every update after the first clips locally; without it none does.
   CHECK(off.summary.local_updates == 0);
   CHECK(on.summary.local_updates > 0);
@@ -117,16 +123,7 @@ TEST_CASE("skip: the closed-form caps are the exact path's shape to roundoff", "
   SECTION("a compaction") {
     const ets::CaseResult on = run({"solver.cap_fast_path=true"});
     const ets::CaseResult off = run({"solver.cap_fast_path=false"});
-    // Both solve to residual 1e-6 and stagger 1e-6 from the same start along paths that differ
-    // by roundoff: the same state to ~1e-5 at worst (as FIRE against L-BFGS).
-    constexpr double kSameState = 1e-4;
-    for (std::size_t k = 0; k < on.rows.size(); ++k) {
-      INFO("increment " << k + 1);
-      CHECK(ets::test::rel_diff(on.rows[k].upper_punch_pressure, off.rows[k].upper_punch_pressure) <= kSameState);
-      CHECK(ets::test::rel_diff(on.rows[k].die_wall_pressure, off.rows[k].die_wall_pressure) <= kSameState);
-      CHECK(off.rows[k].residual_ratio <= 1e-6);
-    }
-    CHECK(on.rows.back().upper_punch_pressure > 0.0);
+    same_state(on, off);
     WARN("closed-form caps: " << on.summary.seconds.geometry << " s of geometry with, "
                               << off.summary.seconds.geometry << " s without");
   }

@@ -33,21 +33,37 @@ struct ThreadCount {
 
 double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(a), std::abs(b)); }
 
+// 150 of the demo's granules poured, then squeezed affinely to `squeeze` of their height, with
+// nothing committed yet (Vpl = the initial volumes).
+struct SqueezedBed {
+  CaseSpec spec;
+  Bed bed;
+  Container die;
+  std::vector<double> Vpl;
+};
+
+SqueezedBed squeezed_bed(double squeeze) {
+  SqueezedBed s{demo_case(150), {}, {}, {}};
+  const InitialBed initial = make_initial_bed(s.spec);
+  s.bed = initial.bed;
+  s.die = initial.container;
+  s.die.hi.z() *= squeeze;
+  for (Vec3& p : s.bed.x) p.z() *= squeeze;
+  for (double R0 : s.bed.R0) s.Vpl.push_back(initial_volume(R0));
+  return s;
+}
+
 }  // namespace
 
 TEST_CASE("state update: linearised volumes give the exact path's state", "[protocol][state_update]") {
   // The demo's granules squeezed to 60 % of their poured height: a fifth of the cells
   // lies below its critical volume (densifying), most above. Then every centre moves by up to
   // 0.5 % of R0 and the punch comes down by as much, as between two stagger passes.
-  const CaseSpec spec = demo_case(150);
-  InitialBed initial = make_initial_bed(spec);
-  Bed bed = initial.bed;
-  Container die = initial.container;
-  constexpr double kSqueeze = 0.6;
-  die.hi.z() *= kSqueeze;
-  for (Vec3& p : bed.x) p.z() *= kSqueeze;
-  std::vector<double> Vpl(bed.size());
-  for (int i = 0; i < bed.size(); ++i) Vpl[i] = initial_volume(bed.R0[i]);
+  SqueezedBed squeezed = squeezed_bed(0.6);
+  const CaseSpec& spec = squeezed.spec;
+  Bed& bed = squeezed.bed;
+  Container& die = squeezed.die;
+  const std::vector<double>& Vpl = squeezed.Vpl;
 
   ParticleState plain, skipped;
   VolumeCache cache;
@@ -150,15 +166,11 @@ TEST_CASE("state update: its shapes give the potential's forces without clipping
   // A squeezed 150-granule die bed: caps, impinged balls and filled cells. The update's
   // shapes come from each cell's planes, the potential's own from its neighbour search: the
   // same Ω_i, with the rounding of another plane set.
-  const CaseSpec spec = demo_case(150);
-  InitialBed initial = make_initial_bed(spec);
-  Bed bed = initial.bed;
-  Container die = initial.container;
-  constexpr double kSqueeze = 0.65;
-  die.hi.z() *= kSqueeze;
-  for (Vec3& p : bed.x) p.z() *= kSqueeze;
-  std::vector<double> Vpl(bed.size());
-  for (int i = 0; i < bed.size(); ++i) Vpl[i] = initial_volume(bed.R0[i]);
+  SqueezedBed squeezed = squeezed_bed(0.65);
+  const CaseSpec& spec = squeezed.spec;
+  const Bed& bed = squeezed.bed;
+  const Container& die = squeezed.die;
+  const std::vector<double>& Vpl = squeezed.Vpl;
   ParticleState state;
   REQUIRE(update_state(bed, die, spec.material, Vpl, state).ok);
   std::vector<ClippedBall> shapes;
