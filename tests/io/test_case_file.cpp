@@ -119,6 +119,9 @@ TEST_CASE("case file: the demo case is read with its defaults", "[io][case]") {
             .solver.pass_forcing == 0.0);
   CHECK(parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nlinearised_volumes = true"))
             .solver.linearised_volumes);
+  CHECK(s.solver.local_cells);
+  CHECK_FALSE(parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nlocal_cells = false"))
+                  .solver.local_cells);
   CHECK(s.output.dir == "results/mcc_die");
   CHECK(s.output.vtk_every == 10);
   CHECK(std::string(to_string(Method::Fire)) == "fire");
@@ -176,6 +179,9 @@ TEST_CASE("case file: every error names the key and the value", "[io][case]") {
     REQUIRE_THROWS_WITH(
         parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nlinearised_volumes = \"yes\"")),
         Contains("solver.linearised_volumes") && Contains("\"yes\"") && Contains("boolean"));
+    REQUIRE_THROWS_WITH(
+        parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nlocal_cells = 1")),
+        Contains("solver.local_cells") && Contains("boolean"));
     REQUIRE_THROWS_WITH(parse(edit(kBox, "size = [4e-3, 4e-3, 6e-3]", "size = [4e-3, 4e-3]")),
                         Contains("container.size") && Contains("[0.004, 0.004]") &&
                             Contains("3"));
