@@ -32,7 +32,8 @@ struct StateUpdateSummary {
 };
 
 /// The last exact cell of every particle, kept by the caller between the state updates of one
-/// compaction. Empty (or of another size): the next update tessellates the whole bed.
+/// compaction. Empty (or of another size): the next update computes every cell exactly (local
+/// cells when the state has circumradii, else one CGAL tessellation) and fills it.
 struct VolumeCache {
   std::vector<VolumeReference> references;
 };
