@@ -148,6 +148,9 @@ TEST_CASE("parallel kernels: a squeezed die bed gives the same bits with 1 and 2
     StateUpdateOptions o1, o2;
     o1.shapes = &shapes1;
     o2.shapes = &shapes2;
+    std::vector<CellTopology> topologies1, topologies2;  // left by these clips, for the next
+    o1.topologies = &topologies1;
+    o2.topologies = &topologies2;
     set_thread_count(1);
     const StateUpdateSummary v1 = update_state(bed, container, spec.material, Vpl, s1, o1);
     set_thread_count(2);
@@ -175,6 +178,20 @@ TEST_CASE("parallel kernels: a squeezed die bed gives the same bits with 1 and 2
     REQUIRE(f1.valid);
     CHECK(f1.energy == f2.energy);
     for (int i = 0; i < bed.size(); ++i) CHECK(f1.force[i] == f2.force[i]);
+
+    // A third update rebuilds most cells from the topologies of the second.
+    for (Vec3& p : bed.x) p.z() *= 0.9995;
+    container.hi.z() *= 0.9995;
+    set_thread_count(1);
+    const StateUpdateSummary w1 = update_state(bed, container, spec.material, Vpl, s1, o1);
+    set_thread_count(2);
+    const StateUpdateSummary w2 = update_state(bed, container, spec.material, Vpl, s2, o2);
+    REQUIRE(w1.ok);
+    CHECK(v1.cells_rebuilt == 0);
+    CHECK(w1.cells_rebuilt > bed.size() / 2);
+    CHECK(w1.cells_rebuilt == w2.cells_rebuilt);
+    same(s1.V, s2.V, "V of rebuilt cells");
+    same(s1.R, s2.R, "R of rebuilt cells");
   }
 
   SECTION("potential and Hessian, with the volume feedback") {

@@ -32,6 +32,7 @@ constexpr Skip kSkips[] = {
     {"cap_fast_path", "solver.cap_fast_path=false", true},
     {"reuse_factorization", "solver.reuse_factorization=false", true},
     {"local_cells", "solver.local_cells=false", true},
+    {"cell_topology", "solver.cell_topology=false", true},
     {"linearised_volumes", "solver.linearised_volumes=true", false},
 };
 
@@ -131,6 +132,7 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
       row.cells_exact = s.cells_exact;
       row.tessellations = s.tessellations;
       row.local_updates = s.local_updates;
+      row.cells_rebuilt = s.cells_rebuilt;
       curves[c] = r.rows;
     }
 
@@ -146,11 +148,11 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
     std::snprintf(line, sizeof line,
                   "  %-26s %-10s %2d increments  %9.3f s  ratio %5.2f  %8d evaluations  "
                   "%5d Hessians  %6d Verlet builds  %5d symbolic analyses  cells %d skipped, %d exact, %d "
-                  "tessellations, %d local updates  max |dP|/max P %.2e\n",
+                  "tessellations, %d local updates, %d rebuilt  max |dP|/max P %.2e\n",
                   label(row).c_str(), row.status.c_str(), row.increments_done, row.seconds, row.ratio,
                   row.evaluations, row.hessians, row.neighbor_builds, row.symbolic_analyses,
                   row.cells_skipped, row.cells_exact, row.tessellations, row.local_updates,
-                  row.max_difference);
+                  row.cells_rebuilt, row.max_difference);
     out << line;
     if (row.skip == "reuse_factorization" && row.hessians == 0)
       out << "    (no Hessians: this solver.method forms none, so this skip is not exercised; try "

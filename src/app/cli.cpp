@@ -49,9 +49,9 @@ int run_command(const std::string& case_path, const std::string& out,
               s.seconds.total, s.seconds.fill, s.seconds.tessellation, s.seconds.geometry,
               s.seconds.minimisation, s.seconds.factorization, s.seconds.output, s.evaluations,
               s.hessians);
-  std::printf("cells: %d particle updates skipped their cell, %d exact; %d tessellations, %d "
-              "state updates with local cells\n",
-              s.cells_skipped, s.cells_exact, s.tessellations, s.local_updates);
+  std::printf("cells: %d particle updates skipped their cell, %d exact (%d rebuilt from their "
+              "topology); %d tessellations, %d state updates with local cells\n",
+              s.cells_skipped, s.cells_exact, s.cells_rebuilt, s.tessellations, s.local_updates);
   std::printf("results: %s/ (curve.csv, particles.csv, summary.json, curve.png, *.vtu)\n",
               dir.c_str());
   return s.status == "converged" ? 0 : 1;

@@ -98,6 +98,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   options.cap_fast_path = spec.solver.cap_fast_path;
   options.linearised_volumes = spec.solver.linearised_volumes;
   options.local_cells = spec.solver.local_cells;
+  options.cell_topology = spec.solver.cell_topology;
   options.consistent_newton = spec.solver.consistent_newton;
   options.consistent_relaxation = spec.solver.consistent_relaxation;
   options.pass_forcing = spec.solver.pass_forcing;
@@ -158,6 +159,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   summary.cells_exact = c.cells_exact;
   summary.tessellations = c.tessellations;
   summary.local_updates = c.local_updates;
+  summary.cells_rebuilt = c.cells_rebuilt;
   summary.seconds.total = seconds_since(t0) + summary.seconds.fill;
   summary.case_path = spec.path;
   summary.case_text = spec.text;

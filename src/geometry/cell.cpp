@@ -30,8 +30,7 @@ std::vector<ClipPlane> cell_planes(int i, const std::vector<Vec3>& x, const std:
   return planes;
 }
 
-ConvexPolyhedron cell_polyhedron(const Vec3& xi, const std::vector<ClipPlane>& planes,
-                                 const Container& container) {
+std::pair<Vec3, Vec3> cell_bounds(const Vec3& xi, const Container& container) {
   // The container's bounding box: its faces coincide with the punches (and, in a box, with
   // every wall), so those walls cut nothing and only name their faces. In the die it is twice
   // as wide as the die: a wall cell bounded by its own tangent plane (§5) reaches past x = ±Rd
@@ -43,7 +42,13 @@ ConvexPolyhedron cell_polyhedron(const Vec3& xi, const std::vector<ClipPlane>& p
     lo.head<2>() *= 2.0;
     hi.head<2>() *= 2.0;
   }
-  ConvexPolyhedron cell = ConvexPolyhedron::box(lo - xi, hi - xi);
+  return {lo - xi, hi - xi};
+}
+
+ConvexPolyhedron cell_polyhedron(const Vec3& xi, const std::vector<ClipPlane>& planes,
+                                 const Container& container) {
+  const auto [lo, hi] = cell_bounds(xi, container);
+  ConvexPolyhedron cell = ConvexPolyhedron::box(lo, hi);
   // The intersection does not depend on the order, so clip by the nearest planes first: they
   // cut the most, and once a plane lies beyond every vertex so do all the remaining ones.
   std::vector<const ClipPlane*> by_distance;

@@ -11,11 +11,6 @@ namespace ets {
 
 namespace {
 
-// Vertices closer than kRelativeTolerance·scale to a cutting plane count as on it. Rounding
-// in y·n − h is a few ulps of the coordinates (≈ 1e-16·scale), so this is far above noise,
-// and far below any geometric feature a cell can meaningfully have.
-constexpr double kRelativeTolerance = 1e-12;
-
 enum class Side { In, On, Out };
 
 Side classify(double d, double tol) {
@@ -61,9 +56,13 @@ void sort_counter_clockwise(const Vec3& n, const std::vector<Vec3>& points, std:
 
 }  // namespace
 
+double ConvexPolyhedron::box_scale(const Vec3& lo, const Vec3& hi) {
+  return std::max({lo.norm(), hi.norm(), (hi - lo).norm()});
+}
+
 ConvexPolyhedron ConvexPolyhedron::box(const Vec3& lo, const Vec3& hi) {
   ConvexPolyhedron p;
-  p.scale_ = std::max({lo.norm(), hi.norm(), (hi - lo).norm()});
+  p.scale_ = box_scale(lo, hi);
   if (!(hi.array() > lo.array()).all()) return p;
   // Room for a typical Laguerre cell (~30 vertices, ~15 faces), so a run of clips seldom
   // allocates.
@@ -98,7 +97,9 @@ ConvexPolyhedron ConvexPolyhedron::box(const Vec3& lo, const Vec3& hi) {
 
 bool ConvexPolyhedron::clip(const ClipPlane& plane) {
   if (faces_.empty()) return false;
-  const double tol = kRelativeTolerance * scale_;
+  // Rounding in y·n − h is a few ulps of the coordinates (≈ 1e-16·scale), so the on-plane
+  // tolerance is far above noise, and far below any geometric feature a cell can have.
+  const double tol = kOnPlaneTolerance * scale_;
 
   // Signed distances of the vertices, each computed once, so every face that shares a vertex
   // sees it on the same side; 0 for a vertex on the plane.
@@ -217,6 +218,17 @@ bool ConvexPolyhedron::clip(const ClipPlane& plane) {
   loops_.swap(next_loops_);
   max_r2_ = max_r2;
   return true;
+}
+
+ConvexPolyhedron ConvexPolyhedron::from_parts(std::vector<Vec3> vertices, std::vector<int> loops,
+                                              std::vector<PolyFace> faces, double scale) {
+  ConvexPolyhedron p;
+  p.scale_ = scale;
+  for (const Vec3& v : vertices) p.max_r2_ = std::max(p.max_r2_, v.squaredNorm());
+  p.vertices_ = std::move(vertices);
+  p.loops_ = std::move(loops);
+  p.faces_ = std::move(faces);
+  return p;
 }
 
 std::vector<Vec3> ConvexPolyhedron::loop(const PolyFace& f) const {

@@ -77,6 +77,7 @@ std::string summary_json(const RunSummary& s) {
   w.key("cells_exact").value(s.cells_exact);
   w.key("tessellations").value(s.tessellations);
   w.key("local_updates").value(s.local_updates);
+  w.key("cells_rebuilt").value(s.cells_rebuilt);
   w.end_object();
 
   w.key("seconds").begin_object();

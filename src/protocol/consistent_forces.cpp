@@ -11,10 +11,10 @@ ScaledConsistentForces::ScaledConsistentForces(const Bed& bed, const Container& 
                                                const Material& material,
                                                const std::vector<double>& Vpl_committed,
                                                double length, double force_floor,
-                                               bool local_cells)
+                                               bool local_cells, bool cell_topology)
     : bed_(bed), container_(container), material_(material), Vpl_(Vpl_committed),
       length_(length), scale_(material.hardness * length * length), floor_(force_floor),
-      local_cells_(local_cells) {}
+      local_cells_(local_cells), cell_topology_(cell_topology) {}
 
 bool ScaledConsistentForces::evaluate(const Eigen::VectorXd& z, ParticleState& state,
                                       Eigen::VectorXd& F, double& residual_ratio) {
@@ -24,11 +24,13 @@ bool ScaledConsistentForces::evaluate(const Eigen::VectorXd& z, ParticleState& s
   ParticleState trial = state;
   StateUpdateOptions o;
   o.local_cells = local_cells_;
+  if (cell_topology_) o.topologies = &topologies_;
   std::vector<ClippedBall> shapes;
   o.shapes = &shapes;
   const StateUpdateSummary up = update_state(at, container_, material_, Vpl_, trial, o);
   ++state_updates_;
   tessellations_ += up.tessellated;
+  cells_rebuilt_ += up.cells_rebuilt;
   seconds_tessellation_ += up.seconds_tessellation;
   seconds_geometry_ += up.seconds_radius;
   if (!up.ok) return false;

@@ -92,7 +92,7 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
   const auto start = Clock::now();
   ConsistentNewtonSummary summary;
   ScaledConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor,
-                                o.local_cells);
+                                o.local_cells, o.cell_topology);
   NewtonProblem newton_problem(forces, state, o.target, summary);
   NewtonKrylovProblem problem = newton_problem.problem();
   problem.on_step = [&](int step, int vectors, double krylov_residual) {
@@ -109,6 +109,7 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
   summary.steps = r.steps;
   summary.state_updates = forces.state_updates();
   summary.tessellations = forces.tessellations();
+    summary.cells_rebuilt = forces.cells_rebuilt();
   summary.seconds_tessellation = forces.seconds_tessellation();
   summary.seconds_geometry = forces.seconds_geometry();
   summary.residual_ratio =

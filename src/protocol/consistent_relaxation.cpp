@@ -76,12 +76,13 @@ ConsistentRelaxationSummary relax_consistent(Bed& bed, const Container& containe
   ConsistentRelaxationSummary summary;
   summary.start_residual_ratio = std::numeric_limits<double>::infinity();
   ScaledConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor,
-                                o.local_cells);
+                                o.local_cells, o.cell_topology);
   ConsistentObjective objective(forces, state, o.max_seconds, summary);
   // The counts of the state updates, however FIRE ends.
   auto count = [&] {
     summary.state_updates = forces.state_updates();
     summary.tessellations = forces.tessellations();
+    summary.cells_rebuilt = forces.cells_rebuilt();
     summary.seconds_tessellation = forces.seconds_tessellation();
     summary.seconds_geometry = forces.seconds_geometry();
   };

@@ -388,8 +388,9 @@ class IncrementSolver {
   }
 
   // The state updates of a consistent solve (every cell exact) in the totals.
-  void count_state_updates(int updates, int tessellations, double seconds_tessellation,
-                           double seconds_geometry, int particles) {
+  void count_state_updates(int updates, int tessellations, int cells_rebuilt,
+                           double seconds_tessellation, double seconds_geometry, int particles) {
+    summary_.cells_rebuilt += cells_rebuilt;
     summary_.seconds_tessellation += seconds_tessellation;
     summary_.seconds_geometry += seconds_geometry;
     summary_.tessellations += tessellations;
@@ -425,13 +426,14 @@ class IncrementSolver {
       o.progress = options_.progress;
       o.progress_seconds = kPassProgressSeconds;
       o.local_cells = options_.local_cells;
+      o.cell_topology = options_.cell_topology;
       const ConsistentRelaxationSummary s =
           relax_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
                            force_floor(options_.tolerance) * fallback_force(), o);
       steps_left -= s.steps;
       summary_.consistent_relaxation_steps += s.steps;
-      count_state_updates(s.state_updates, s.tessellations, s.seconds_tessellation,
-                          s.seconds_geometry, bed.size());
+      count_state_updates(s.state_updates, s.tessellations, s.cells_rebuilt,
+                          s.seconds_tessellation, s.seconds_geometry, bed.size());
       if (options_.progress)
         *options_.progress << "ets:   consistent relaxation from residual ratio "
                            << fmt(s.start_residual_ratio) << " (pass " << pass << ") to "
@@ -461,6 +463,7 @@ class IncrementSolver {
     o.progress = options_.progress;
     o.progress_seconds = kPassProgressSeconds;
     o.local_cells = options_.local_cells;
+    o.cell_topology = options_.cell_topology;
     const ConsistentNewtonSummary s =
         solve_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
                          force_floor(options_.tolerance) * fallback_force(), o);
@@ -468,8 +471,8 @@ class IncrementSolver {
     summary_.consistent_newton_converged += s.converged;
     summary_.seconds_minimisation += s.seconds_factorization;
     summary_.seconds_factorization += s.seconds_factorization;
-    count_state_updates(s.state_updates, s.tessellations, s.seconds_tessellation,
-                          s.seconds_geometry, bed.size());
+    count_state_updates(s.state_updates, s.tessellations, s.cells_rebuilt,
+                        s.seconds_tessellation, s.seconds_geometry, bed.size());
     if (!s.converged && options_.progress)
       *options_.progress << "ets:   consistent Newton from residual ratio " << fmt(s.residual_ratio)
                          << " (pass " << pass << ") did not converge: " << s.message << "; "
@@ -483,6 +486,7 @@ class IncrementSolver {
     StateUpdateOptions o;
     o.cache = options_.linearised_volumes ? &volumes_ : nullptr;
     o.local_cells = options_.local_cells;
+    if (options_.cell_topology) o.topologies = &topologies_;
     const StateUpdateSummary up = update_state(bed, container, material_, Vpl_committed, state, o);
     summary_.seconds_tessellation += up.seconds_tessellation;
     summary_.seconds_geometry += up.seconds_radius;
@@ -490,6 +494,7 @@ class IncrementSolver {
     summary_.cells_exact += up.cells_exact;
     summary_.tessellations += up.tessellated;
     summary_.local_updates += !up.tessellated;
+    summary_.cells_rebuilt += up.cells_rebuilt;
     return up;
   }
 
@@ -561,6 +566,8 @@ class IncrementSolver {
   // The last exact cells, kept across the updates of every increment: a reference stays valid
   // for any later positions (it holds its own), so a rejected attempt leaves nothing to undo.
   VolumeCache volumes_;
+  // The cells' topologies at the last update, kept the same way: each is checked before use.
+  std::vector<CellTopology> topologies_;
 };
 
 // The extrapolating predictor: x_{n+1} ≈ x_n + (Δλ_{n+1}/Δλ_n)(x_n − x_{n−1}) from the last two

@@ -74,9 +74,15 @@ std::vector<ClipPlane> exact_planes(int i, const Bed& bed, const CellGeometry& g
 // outside C_i would contain points of the sphere that C_i lacks). Else ρ grows towards the
 // circumradius found, at most doubling (a cell left open reaches the bounding box), and the
 // next cell, clipped by more planes, is no larger. ρ starts at R0_i at least, so it grows.
+//
+// With a `topology` (the combinatorics of this cell at an earlier update), the cell is first
+// rebuilt from it, which gives the clipped cell when it succeeds (cell_topology.h); a cell
+// that had to be clipped leaves its own topology there. `rebuilt` says which the cell was.
 CellGeometry local_cell(int i, const Bed& bed, const NeighborGrid& grid, double R0_max,
-                        double rho, const Container& container) {
+                        double rho, const Container& container, CellTopology* topology,
+                        char& rebuilt) {
   rho = std::max(rho, bed.R0[i]);
+  const auto [lo, hi] = cell_bounds(bed.x[i], container);
   for (;;) {
     std::vector<int> candidates;
     bool coincident = false;
@@ -86,10 +92,15 @@ CellGeometry local_cell(int i, const Bed& bed, const NeighborGrid& grid, double 
       else candidates.push_back(j);
     });
     if (coincident) return {};  // no plane between them: an empty cell, reported as such
-    const ConvexPolyhedron cell = cell_polyhedron(
-        bed.x[i], cell_planes(i, bed.x, bed.R0, candidates, container), container);
+    const std::vector<ClipPlane> planes = cell_planes(i, bed.x, bed.R0, candidates, container);
+    ConvexPolyhedron cell;
+    rebuilt = topology && rebuild_cell(*topology, planes, lo, hi, cell);
+    if (!rebuilt) cell = cell_polyhedron(bed.x[i], planes, container);
     CellGeometry g = cell_geometry(cell, bed.x[i]);
-    if (cell.empty() || g.circumradius <= rho || !std::isfinite(g.circumradius)) return g;
+    if (cell.empty() || g.circumradius <= rho || !std::isfinite(g.circumradius)) {
+      if (topology && !rebuilt) *topology = cell_topology(cell);
+      return g;
+    }
     rho = std::min(1.25 * g.circumradius, 2.0 * rho);
   }
 }
@@ -175,8 +186,10 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
 
   auto t0 = std::chrono::steady_clock::now();
   std::vector<CellInput> cells(n);
-  std::vector<char> exact(n, 1);
+  std::vector<char> exact(n, 1), rebuilt(n, 0);
   const bool cached = cache && static_cast<int>(cache->references.size()) == n;
+  std::vector<CellTopology>* const topologies = options.topologies;
+  if (topologies) topologies->resize(n);
   const double R0_max = n > 0 ? *std::max_element(bed.R0.begin(), bed.R0.end()) : 0.0;
   std::optional<NeighborGrid> grid;
   // A cell of 3·R0_max holds the interaction cutoff of a typical circumradius (≈ 1.5 R0).
@@ -212,12 +225,17 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     for (int i = 0; i < n; ++i) {
       if (!exact[i]) continue;
       const double seed = seeded ? state.circumradius[i] : cache->references[i].cell.circumradius;
-      CellGeometry g = local_cell(i, bed, *grid, R0_max, kCellSeedMargin * seed, container);
+      CellTopology* topology = topologies ? &(*topologies)[i] : nullptr;
+      CellGeometry g = local_cell(i, bed, *grid, R0_max, kCellSeedMargin * seed, container,
+                                  topology, rebuilt[i]);
       cells[i] = CellInput{g.volume, g.circumradius, exact_planes(i, bed, g, container), false, {}};
       if (cache) cache->references[i] = volume_reference(i, bed.x, std::move(g), container);
     }
   }
-  for (int i = 0; i < n; ++i) (exact[i] ? out.cells_exact : out.cells_skipped) += 1;
+  for (int i = 0; i < n; ++i) {
+    (exact[i] ? out.cells_exact : out.cells_skipped) += 1;
+    out.cells_rebuilt += rebuilt[i];
+  }
   out.seconds_tessellation = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();

@@ -18,9 +18,9 @@ TEST_CASE("bench skips on a tiny bed: rows, ratios, differences", "[app][skips]"
   const ets::SkipsReport r = ets::run_skips_bench(o, out);
   INFO(out.str());
   const char* expect[] = {"none", "neighbor_skin", "cap_fast_path", "reuse_factorization",
-                          "local_cells", "linearised_volumes", "roundoff"};
-  const bool off[] = {false, true, true, true, true, false, false};
-  REQUIRE(r.rows.size() == 7);
+                          "local_cells", "cell_topology", "linearised_volumes", "roundoff"};
+  const bool off[] = {false, true, true, true, true, true, false, false};
+  REQUIRE(r.rows.size() == 8);
   for (std::size_t k = 0; k < r.rows.size(); ++k) {
     const ets::SkipsRow& row = r.rows[k];
     CHECK(row.skip == expect[k]);
@@ -42,8 +42,12 @@ TEST_CASE("bench skips on a tiny bed: rows, ratios, differences", "[app][skips]"
   CHECK(r.rows[4].local_updates == 0);          // off: CGAL at every update
   CHECK(r.rows[4].tessellations > r.rows[0].tessellations);
   CHECK(r.rows[4].max_difference <= 1e-4);      // exact cells either way: the solve tolerance
-  CHECK(r.rows[5].cells_skipped > 0);           // a loose bed: most cells far above V1
-  CHECK(r.rows[5].max_difference <= 1e-4);      // the same state (to the solve tolerance)
+  CHECK(r.rows[0].cells_rebuilt > 0);           // cells rebuilt from their topology
+  CHECK(r.rows[4].cells_rebuilt == 0);          // no local cells, nothing to rebuild
+  CHECK(r.rows[5].cells_rebuilt == 0);          // off: every local cell clipped
+  CHECK(r.rows[5].max_difference <= 1e-4);      // the same cells to rounding
+  CHECK(r.rows[6].cells_skipped > 0);           // a loose bed: most cells far above V1
+  CHECK(r.rows[6].max_difference <= 1e-4);      // the same state (to the solve tolerance)
 
   o.increments = 11;  // more than the case's schedule
   CHECK_THROWS_AS(ets::run_skips_bench(o, out), ets::InputError);

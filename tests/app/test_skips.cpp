@@ -1,7 +1,8 @@
 // The skips of issue 4, each switched on and off on a case that exercises it: the Verlet list
 // (solver.neighbor_skin) and the symbolic-analysis reuse (solver.reuse_factorization) give the
-// same bits, the closed-form cap path (solver.cap_fast_path) and the local cells
-// (solver.local_cells) the same state to the solve tolerance. Each prints how often it skipped.
+// same bits, the closed-form cap path (solver.cap_fast_path), the local cells
+// (solver.local_cells) and the cells rebuilt from their topology (solver.cell_topology) the
+// same state to the solve tolerance. Each prints how often it skipped.
 #include <catch2/catch.hpp>
 
 #include <sstream>
@@ -97,6 +98,21 @@ TEST_CASE("skip: local cells give the states of a CGAL tessellation per update",
   WARN("local cells: " << on.summary.local_updates << " of " << off.summary.tessellations
                        << " state updates without CGAL; cells " << on.summary.seconds.tessellation
                        << " s with, " << off.summary.seconds.tessellation << " s without");
+}
+
+TEST_CASE("skip: cells rebuilt from their topology give the states of clipped cells",
+          "[app][skips]") {
+  const ets::CaseResult on = run({"solver.cell_topology=true"});
+  const ets::CaseResult off = run({"solver.cell_topology=false"});
+  // A rebuilt cell is the clipped one with other rounding (Cramer's rule at each vertex).
+  same_state(on, off);
+  // Exercised: most local cells are rebuilt with the skip, none without it.
+  CHECK(off.summary.cells_rebuilt == 0);
+  CHECK(on.summary.local_updates > 0);
+  CHECK(on.summary.cells_rebuilt > 0);
+  WARN("cell topology: " << on.summary.cells_rebuilt << " of " << on.summary.cells_exact
+                         << " exact cells rebuilt; cells " << on.summary.seconds.tessellation
+                         << " s with, " << off.summary.seconds.tessellation << " s without");
 }
 
 TEST_CASE("skip: the closed-form caps are the exact path's shape to roundoff", "[app][skips]") {

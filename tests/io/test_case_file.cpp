@@ -122,6 +122,9 @@ TEST_CASE("case file: the demo case is read with its defaults", "[io][case]") {
   CHECK(s.solver.local_cells);
   CHECK_FALSE(parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nlocal_cells = false"))
                   .solver.local_cells);
+  CHECK(s.solver.cell_topology);
+  CHECK_FALSE(parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\ncell_topology = false"))
+                  .solver.cell_topology);
   CHECK(s.output.dir == "results/mcc_die");
   CHECK(s.output.vtk_every == 10);
   CHECK(std::string(to_string(Method::Fire)) == "fire");
@@ -182,6 +185,9 @@ TEST_CASE("case file: every error names the key and the value", "[io][case]") {
     REQUIRE_THROWS_WITH(
         parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\nlocal_cells = 1")),
         Contains("solver.local_cells") && Contains("boolean"));
+    REQUIRE_THROWS_WITH(
+        parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\ncell_topology = \"on\"")),
+        Contains("solver.cell_topology") && Contains("boolean"));
     REQUIRE_THROWS_WITH(parse(edit(kBox, "size = [4e-3, 4e-3, 6e-3]", "size = [4e-3, 4e-3]")),
                         Contains("container.size") && Contains("[0.004, 0.004]") &&
                             Contains("3"));

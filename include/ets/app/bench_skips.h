@@ -36,6 +36,7 @@ struct SkipsRow {
   int neighbor_builds = 0, symbolic_analyses = 0;
   int cells_skipped = 0, cells_exact = 0, tessellations = 0;  ///< the linearised-volume counters
   int local_updates = 0;  ///< state updates with local cells (solver.local_cells)
+  int cells_rebuilt = 0;  ///< cells rebuilt from their topology (solver.cell_topology)
   double seconds = 0.0;           ///< median compaction time (tessellation + geometry + minimisation), s
   /// seconds over the defaults' seconds: what a default-on skip saves (> 1 when it is off)
   double ratio = 1.0;

@@ -1,6 +1,7 @@
 #pragma once
 // One Laguerre cell as a polyhedron: the radical planes of its neighbours and the container
 // walls, seen from its own centre (ets-model.md §4–5).
+#include <utility>
 #include <vector>
 
 #include "ets/geometry/container.h"
@@ -17,7 +18,11 @@ std::vector<ClipPlane> cell_planes(int i, const std::vector<Vec3>& x,
                                    const std::vector<double>& R0,
                                    const std::vector<int>& neighbors, const Container& container);
 
-/// C_i relative to x_i: the container's bounding box clipped by `planes`.
+/// The box a cell is clipped from, relative to xi: the container's bounding box, twice as
+/// wide as the die in a cylinder (see cell.cpp).
+std::pair<Vec3, Vec3> cell_bounds(const Vec3& xi, const Container& container);
+
+/// C_i relative to x_i: cell_bounds clipped by `planes`.
 ConvexPolyhedron cell_polyhedron(const Vec3& xi, const std::vector<ClipPlane>& planes,
                                  const Container& container);
 

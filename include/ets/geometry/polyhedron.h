@@ -22,6 +22,11 @@ struct PolyFace {
 
 class ConvexPolyhedron {
  public:
+  /// Vertices closer than this times the scale to a cutting plane count as on it.
+  static constexpr double kOnPlaneTolerance = 1e-12;
+  /// The scale of box(lo, hi): its extent and distance from the origin.
+  static double box_scale(const Vec3& lo, const Vec3& hi);
+
   /// The axis-aligned box [lo, hi] (relative coordinates), faces tagged kBoundingFaceId.
   static ConvexPolyhedron box(const Vec3& lo, const Vec3& hi);
 
@@ -33,12 +38,20 @@ class ConvexPolyhedron {
   /// A plane that leaves nothing of positive volume makes the polyhedron empty.
   bool clip(const ClipPlane& plane);
 
+  /// The polyhedron given by its parts: `faces` index `loops`, which index `vertices`, each
+  /// loop counter-clockwise seen from outside, with the tolerance scale `scale`. The caller
+  /// guarantees a closed convex surface (rebuild_cell, cell_topology.h).
+  static ConvexPolyhedron from_parts(std::vector<Vec3> vertices, std::vector<int> loops,
+                                     std::vector<PolyFace> faces, double scale);
+
   bool empty() const { return faces_.empty(); }
   const std::vector<PolyFace>& faces() const { return faces_; }
   /// Every vertex once (a face loop refers to them by index).
   const std::vector<Vec3>& vertices() const { return vertices_; }
   /// The k-th vertex of f's loop, 0 <= k < f.size.
   const Vec3& vertex(const PolyFace& f, int k) const { return vertices_[loops_[f.first + k]]; }
+  /// The face loops one after the other (PolyFace::first, size), as indices into vertices().
+  const std::vector<int>& loops() const { return loops_; }
   /// f's loop as points.
   std::vector<Vec3> loop(const PolyFace& f) const;
   double volume() const;                 ///< m³ (0 when empty)

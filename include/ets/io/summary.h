@@ -37,6 +37,7 @@ struct RunSummary {
   int cells_exact = 0;           ///< particle state updates from an exact cell
   int tessellations = 0;         ///< CGAL tessellations of the whole bed
   int local_updates = 0;         ///< state updates whose cells were clipped locally (no CGAL)
+  int cells_rebuilt = 0;         ///< of the exact cells, those rebuilt from their topology
   struct Seconds {
     double total = 0.0, fill = 0.0, tessellation = 0.0, geometry = 0.0, minimisation = 0.0,
            factorization = 0.0, output = 0.0;

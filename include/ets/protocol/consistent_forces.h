@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "ets/geometry/cell_topology.h"
 #include "ets/geometry/container.h"
 #include "ets/mechanics/bed.h"
 #include "ets/model/material.h"
@@ -20,10 +21,11 @@ namespace ets {
 class ScaledConsistentForces {
  public:
   /// `Vpl_committed`: the last converged increment's Vpl (§3); `force_floor`:
-  /// PotentialData::force_floor (N); `local_cells`: update_state's.
+  /// PotentialData::force_floor (N); `local_cells`: update_state's; `cell_topology`: keep the
+  /// cells' topologies from one evaluation to the next (StateUpdateOptions::topologies).
   ScaledConsistentForces(const Bed& bed, const Container& container, const Material& material,
                          const std::vector<double>& Vpl_committed, double length,
-                         double force_floor, bool local_cells);
+                         double force_floor, bool local_cells, bool cell_topology);
 
   /// F at z, and its residual ratio. `state` holds the R guesses of the update on entry and
   /// S(x) on a true return (unchanged otherwise). false: a centre outside the container, an
@@ -42,6 +44,7 @@ class ScaledConsistentForces {
 
   int state_updates() const { return state_updates_; }  ///< state updates so far
   int tessellations() const { return tessellations_; }  ///< of them, CGAL tessellations
+  int cells_rebuilt() const { return cells_rebuilt_; }  ///< cells rebuilt from a topology
   double seconds_tessellation() const { return seconds_tessellation_; }
   double seconds_geometry() const { return seconds_geometry_; }  ///< R solves and forces
 
@@ -51,8 +54,9 @@ class ScaledConsistentForces {
   const Material& material_;
   const std::vector<double>& Vpl_;
   double length_, scale_, floor_;
-  bool local_cells_;
-  int state_updates_ = 0, tessellations_ = 0;
+  bool local_cells_, cell_topology_;
+  std::vector<CellTopology> topologies_;  // the last update's, a hint for the next
+  int state_updates_ = 0, tessellations_ = 0, cells_rebuilt_ = 0;
   double seconds_tessellation_ = 0.0, seconds_geometry_ = 0.0;
 };
 

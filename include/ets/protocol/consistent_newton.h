@@ -33,6 +33,7 @@ struct ConsistentNewtonOptions {
   std::ostream* progress = nullptr;
   double progress_seconds = 30.0;
   bool local_cells = true;  ///< update_state's local cells
+  bool cell_topology = true;  ///< local cells rebuilt from their topology (StateUpdateOptions)
 };
 
 struct ConsistentNewtonSummary {
@@ -41,6 +42,7 @@ struct ConsistentNewtonSummary {
   int steps = 0;                  ///< accepted Newton steps
   int state_updates = 0;          ///< state updates, all uses
   int tessellations = 0;          ///< of them, CGAL tessellations (the others: local cells)
+  int cells_rebuilt = 0;          ///< cells rebuilt from their topology, over all updates
   double residual_ratio = 0.0;    ///< of the returned state (the start's when not converged)
   std::vector<double> history;    ///< residual ratio at the start and after every step
   double seconds_tessellation = 0.0, seconds_geometry = 0.0, seconds_factorization = 0.0;

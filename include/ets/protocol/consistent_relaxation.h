@@ -28,6 +28,7 @@ struct ConsistentRelaxationOptions {
   std::ostream* progress = nullptr;
   double progress_seconds = 30.0;
   bool local_cells = true;  ///< update_state's local cells
+  bool cell_topology = true;  ///< local cells rebuilt from their topology (StateUpdateOptions)
 };
 
 struct ConsistentRelaxationSummary {
@@ -36,6 +37,7 @@ struct ConsistentRelaxationSummary {
   int steps = 0;                      ///< FIRE steps
   int state_updates = 0;              ///< state updates
   int tessellations = 0;              ///< of them, CGAL tessellations (the others: local cells)
+  int cells_rebuilt = 0;              ///< cells rebuilt from their topology, over all updates
   double start_residual_ratio = 0.0;  ///< of the start (infinite when F does not exist there)
   double residual_ratio = 0.0;        ///< of the last point FIRE reached
   double seconds_tessellation = 0.0, seconds_geometry = 0.0;

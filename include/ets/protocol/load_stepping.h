@@ -51,6 +51,9 @@ struct LoadSteppingOptions {
   /// Clip each cell locally from the neighbours within the reach of its last circumradius
   /// instead of a CGAL tessellation, once the state has circumradii (state_update.h).
   bool local_cells = true;
+  /// Rebuild each local cell from its topology at the last update when that provably gives
+  /// the clipped cell (cell_topology.h), else clip it.
+  bool cell_topology = true;
   /// Once the updated state of a stagger pass has a residual ratio <= this (and it carries
   /// load, under displacement control), Newton on the consistent forces (consistent_newton.h)
   /// finishes the increment; the stagger's next pass and update then check §7's test as
@@ -120,6 +123,7 @@ struct CompactionSummary {
   int cells_exact = 0;     ///< particle updates from an exact cell
   int tessellations = 0;   ///< CGAL tessellations of the whole bed
   int local_updates = 0;   ///< state updates whose cells were clipped locally (no CGAL)
+  int cells_rebuilt = 0;   ///< of the exact cells, those rebuilt from their topology (no clip)
 };
 
 class WarmStart;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ets/geometry/ball_clip.h"
+#include "ets/geometry/cell_topology.h"
 #include "ets/geometry/container.h"
 #include "ets/geometry/linearised_volume.h"
 #include "ets/mechanics/bed.h"
@@ -28,6 +29,7 @@ struct StateUpdateSummary {
   double seconds_radius = 0.0;
   int cells_skipped = 0;  ///< particles updated from V_lin without their cell
   int cells_exact = 0;    ///< particles updated from their exact cell
+  int cells_rebuilt = 0;  ///< of them, cells rebuilt from their topology (not clipped)
   bool tessellated = false;  ///< the whole bed was tessellated with CGAL
 };
 
@@ -45,6 +47,10 @@ struct StateUpdateOptions {
   /// potential clips at the new R_i, from the cell's planes, at the R solve's last radius
   /// within 1e-14 R_i of R_i), for PotentialData::shapes.
   std::vector<ClippedBall>* shapes = nullptr;
+  /// When given, the local cells are first rebuilt from the topologies it holds (kept by the
+  /// caller from one update to the next; an entry the rebuild cannot use is clipped instead,
+  /// and leaves its own topology there). The result is the same cells to rounding.
+  std::vector<CellTopology>* topologies = nullptr;
 };
 
 /// Updates `state` in place from the positions of `bed`. `Vpl_committed` holds the plastic
