@@ -1,7 +1,9 @@
 #include "ets/geometry/ball_clip.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "ets/geometry/disc_polygon.h"
@@ -45,6 +47,9 @@ ClippedBall closed_form(double R, const std::vector<const ClipPlane*>& cut) {
 // the disc of radius rho, cut by the half-plane a u + b v <= c of every other plane g, with
 // a = n_g·e1, b = n_g·e2 and c = h_g − h_f n_f·n_g. This is the face of the polyhedron ∩ the
 // disc's square, so disc ∩ polygon is the face Γ_f; lines that miss the disc are left out.
+// Nothing but the square and that test depends on R: the polygon made for the disc of a ball
+// of radius R serves every smaller ball (its disc lies inside, and a line that misses the
+// larger disc misses the smaller one).
 // Points closer than kOnLine·R to a line count as on it. Where a plane g coincides with f over
 // the whole polygon (every vertex on its line), the face belongs to the plane listed first, as
 // when the planes clip a polyhedron in turn. Sutherland–Hodgman on each line; a crossing is
@@ -96,33 +101,58 @@ void face_polygon(std::size_t f, const std::vector<const ClipPlane*>& cut, doubl
   }
 }
 
+}  // namespace
+
+BallClipper::BallClipper(const std::vector<ClipPlane>& planes, double reach) : reach_(reach) {
+  cut_.reserve(planes.size());
+  for (const ClipPlane& p : planes) {
+    lowest_h_ = std::min(lowest_h_, p.h);
+    if (p.h < reach) cut_.push_back(&p);
+  }
+}
+
+// The polygons of every plane of cut_ that meets the ball of radius reach, made once.
+void BallClipper::make_polygons() {
+  polygons_made_ = true;
+  const std::size_t n = cut_.size();
+  bases_.resize(n);
+  polygons_.resize(n);
+  std::vector<Vec2> scratch;
+  std::vector<double> d;
+  for (std::size_t f = 0; f < n; ++f) {
+    const ClipPlane& p = *cut_[f];
+    plane_basis(p.n, bases_[f].first, bases_[f].second);
+    const double rho2 = reach_ * reach_ - p.h * p.h;
+    if (rho2 > 0.0) {
+      face_polygon(f, cut_, reach_, std::sqrt(rho2), bases_[f].first, bases_[f].second,
+                   polygons_[f], scratch, d);
+    }
+  }
+}
+
 // vol(Ω) by the divergence theorem about the centre, ∮ y·ν dA / 3 = (R·A_free + Σ h_f S_f)/3,
 // and A_free by Gauss's theorem on ∂Ω: its solid angle seen from the centre, 4π when the centre
 // is inside Ω and 0 when it is not, is A_free/R² plus the signed solid angles Ω_f of the faces
 // (negative for a face with h_f < 0, seen from behind). So A_free = R²(4π χ − Σ Ω_f), with χ = 1
 // when every h_f >= 0, and the shape is exact for a centre outside its cell or its container.
-ClippedBall exact(double R, const std::vector<const ClipPlane*>& cut) {
+ClippedBall BallClipper::exact(double R) {
   // A face within this of the centre is seen from this height, on its inner side: the limit of
   // its solid angle as h → 0+ (at h = 0 the fan of triangles about the centre's foot degenerates).
   constexpr double kOnPlane = 1e-14;
+  if (!polygons_made_) make_polygons();
   ClippedBall out;
   out.impinged = true;
   double sum_solid = 0.0;
   bool centre_inside = true;
-  std::vector<Vec2> loop, scratch;
-  std::vector<double> d;
-  loop.reserve(16);
-  scratch.reserve(16);
-  d.reserve(16);
-  for (std::size_t f = 0; f < cut.size(); ++f) {
-    const ClipPlane& p = *cut[f];
+  for (std::size_t f = 0; f < cut_.size(); ++f) {
+    const ClipPlane& p = *cut_[f];
     centre_inside = centre_inside && p.h >= 0.0;
     const double rho2 = R * R - p.h * p.h;
     if (rho2 <= 0.0) continue;
     const double rho = std::sqrt(rho2);
-    Vec3 e1, e2;
-    plane_basis(p.n, e1, e2);
-    face_polygon(f, cut, R, rho, e1, e2, loop, scratch, d);
+    const Vec3& e1 = bases_[f].first;
+    const Vec3& e2 = bases_[f].second;
+    const std::vector<Vec2>& loop = polygons_[f];
     if (loop.size() < 3) continue;
     // The solid angle of Γ_f seen from −h is minus that seen from h (a mirror image).
     const DiscPolygonResult dp = disc_polygon(rho, std::max(std::abs(p.h), kOnPlane * R), loop);
@@ -140,7 +170,20 @@ ClippedBall exact(double R, const std::vector<const ClipPlane*>& cut) {
   return out;
 }
 
-}  // namespace
+ClippedBall BallClipper::clip(double R, bool closed_form_caps) {
+  assert(R <= reach_);
+  if (lowest_h_ <= -R) return ClippedBall{false, 0.0, ball_volume(R), 0.0, {}};
+  std::vector<const ClipPlane*> cut;
+  cut.reserve(cut_.size());
+  for (const ClipPlane* p : cut_)
+    if (p->h < R) cut.push_back(p);
+  if (cut.empty()) return closed_form(R, cut);
+  if (!closed_form_caps) return exact(R);
+  for (std::size_t a = 0; a < cut.size(); ++a)
+    for (std::size_t b = a + 1; b < cut.size(); ++b)
+      if (caps_meet(*cut[a], *cut[b], R)) return exact(R);
+  return closed_form(R, cut);
+}
 
 double cap_volume(double R, double h) {
   const double t = R - h;
@@ -148,18 +191,7 @@ double cap_volume(double R, double h) {
 }
 
 ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes, bool closed_form_caps) {
-  std::vector<const ClipPlane*> cut;
-  cut.reserve(planes.size());
-  for (const ClipPlane& p : planes) {
-    if (p.h <= -R) return ClippedBall{false, 0.0, ball_volume(R), 0.0, {}};
-    if (p.h >= R) continue;
-    cut.push_back(&p);
-  }
-  if (!closed_form_caps && !cut.empty()) return exact(R, cut);
-  for (std::size_t a = 0; a < cut.size(); ++a)
-    for (std::size_t b = a + 1; b < cut.size(); ++b)
-      if (caps_meet(*cut[a], *cut[b], R)) return exact(R, cut);
-  return closed_form(R, cut);
+  return BallClipper(planes, R).clip(R, closed_form_caps);
 }
 
 }  // namespace ets

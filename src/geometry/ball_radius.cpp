@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <optional>
 
 #include "ets/geometry/ball_clip.h"
 
@@ -28,11 +29,17 @@ BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double c
   constexpr double kVolumeRounding = 1e-16;
   constexpr int kMaxIterations = 200;
 
+  // The face polygons are made once for radii up to a little above the first guess, and again
+  // only when an iterate goes beyond (the iterates of a warm start stay within ~1e-3 of it).
+  constexpr double kReachMargin = 1e-2;
   double R = std::clamp(R_guess, lo, hi);
+  std::optional<BallClipper> clipper;
   BallRadius out;
   for (int it = 1; it <= kMaxIterations; ++it) {
     out.iterations = it;
-    out.ball = clip_ball(R, cell_planes);
+    if (!clipper || R > clipper->reach())
+      clipper.emplace(cell_planes, std::min(hi, R * (1.0 + kReachMargin)));
+    out.ball = clipper->clip(R);
     const ClippedBall& b = out.ball;
     const double f = b.volume - Vt;
     if (std::abs(f) <= kVolumeRounding * Vt) break;

@@ -264,3 +264,45 @@ TEST_CASE("a plane given twice makes one face", "[geometry][ball_clip]") {
   CHECK(twice.faces.size() == once.faces.size());
   for (const FaceContact& f : twice.faces) CHECK(f.id != 99);  // the plane listed first keeps it
 }
+
+TEST_CASE("a clipper made for a larger radius gives clip_ball's shape at each radius",
+          "[geometry][ball_clip]") {
+  // The R solve's clipper: face polygons made once at `reach` (wider squares, more lines kept,
+  // planes with R <= h < reach listed), then cut to each smaller ball's discs. The same shape;
+  // its rounding differs only in the polygons' vertices, a few ulps of O(1) coordinates (R = 1),
+  // so areas and moments S·c agree to ~1e-15 absolute.
+  constexpr double kSameShape = 1e-13;
+  std::mt19937_64 rng(29);
+  int exact = 0, caps = 0;
+  for (int cell = 0; cell < 200; ++cell) {
+    std::vector<ClipPlane> planes;
+    const int m = 8 + static_cast<int>(rng() % 9);
+    for (int k = 0; k < m; ++k)
+      planes.push_back({ets::test::random_unit(rng), uniform(rng, 0.55, 1.05), k});
+    BallClipper clipper(planes, 1.02);
+    for (const double R : {1.0, 0.99, 1.015, 0.9}) {
+      const ClippedBall a = clipper.clip(R);
+      const ClippedBall b = clip_ball(R, planes);
+      (b.impinged ? exact : caps) += 1;
+      INFO("cell " << cell << ", R " << R);
+      CHECK(a.impinged == b.impinged);
+      CHECK(a.volume == Approx(b.volume).epsilon(kSameShape));
+      CHECK(a.removed_volume == Approx(b.removed_volume).epsilon(kSameShape));
+      CHECK(a.free_area == Approx(b.free_area).epsilon(kSameShape).margin(kSameShape));
+      REQUIRE(a.faces.size() == b.faces.size());
+      for (std::size_t f = 0; f < a.faces.size(); ++f) {
+        CHECK(a.faces[f].id == b.faces[f].id);
+        // Absolute in R² and R³: a sliver face keeps its area to ~1e-16 R², not relative.
+        CHECK(a.faces[f].area == Approx(b.faces[f].area).epsilon(kSameShape).margin(kSameShape));
+        CHECK((a.faces[f].area * a.faces[f].centroid - b.faces[f].area * b.faces[f].centroid)
+                  .norm() <= kSameShape);
+      }
+    }
+  }
+  CHECK(exact > 400);  // most balls take the exact path, whose polygons are reused
+  CHECK(caps > 0);
+  // At its own radius the clipper is clip_ball, bit for bit.
+  std::vector<ClipPlane> planes;
+  for (int k = 0; k < 12; ++k) planes.push_back({ets::test::random_unit(rng), uniform(rng, 0.6, 1.0), k});
+  CHECK(BallClipper(planes, 1.0).clip(1.0).volume == clip_ball(1.0, planes).volume);
+}

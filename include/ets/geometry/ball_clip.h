@@ -1,8 +1,11 @@
 #pragma once
 // The particle shape Ω = B(0, R) ∩ {half-spaces}: a ball clipped by the planes of its
 // neighbours and walls (ets-model.md §4). Pure kernel; coordinates relative to the ball centre.
+#include <limits>
+#include <utility>
 #include <vector>
 
+#include "ets/geometry/disc_polygon.h"
 #include "ets/geometry/plane.h"
 
 namespace ets {
@@ -37,6 +40,30 @@ struct ClippedBall {
 /// ball with a contact, caps meeting or not: the same shape, to roundoff, at the exact path's
 /// cost.
 ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes, bool closed_form_caps = true);
+
+/// clip_ball for one set of planes at any radius up to `reach`: the R solve clips one cell's
+/// ball at several radii. The face polygons of the exact path do not depend on R (ball_clip.cpp)
+/// and are made once, at `reach`, on the first clip that needs them; each clip then only
+/// intersects them with its discs. `planes` must outlive the clipper.
+class BallClipper {
+ public:
+  BallClipper(const std::vector<ClipPlane>& planes, double reach);
+  double reach() const { return reach_; }
+  /// clip_ball(R, planes, closed_form_caps) for R <= reach: the same shape, with the rounding
+  /// of polygons made at reach (the lines kept and the square around each disc).
+  ClippedBall clip(double R, bool closed_form_caps = true);
+
+ private:
+  ClippedBall exact(double R);
+  void make_polygons();
+
+  double reach_;
+  double lowest_h_ = std::numeric_limits<double>::infinity();
+  std::vector<const ClipPlane*> cut_;  // the planes with h < reach, in their order
+  bool polygons_made_ = false;
+  std::vector<std::pair<Vec3, Vec3>> bases_;  // (e1, e2) of each plane of cut_
+  std::vector<std::vector<Vec2>> polygons_;   // the face polygon of each plane of cut_
+};
 
 /// Volume of one spherical cap of height R − h: π(R − h)²(2R + h)/3.
 double cap_volume(double R, double h);

@@ -23,7 +23,9 @@ struct BallRadius {
 /// Solves vol(B(0, R) ∩ C) = Vt for R, where C = ∩ {y·n <= h} over `cell_planes` has volume
 /// `cell_volume` and circumradius `circumradius` (seen from the centre). `R_guess` starts the
 /// safeguarded Newton iteration (∂vol/∂R is the free spherical area); the result is accurate
-/// to about 1e-14 relative in R (volume flat near filling: see the .cpp). Preconditions: 0 < Vt, 0 < cell_volume.
+/// to about 1e-14 relative in R (volume flat near filling: see the .cpp). The iterations share
+/// one BallClipper (its face polygons made once, for radii up to 1 % above the first guess).
+/// Preconditions: 0 < Vt, 0 < cell_volume.
 BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double cell_volume,
                              double circumradius, double Vt, double R_guess);
 
