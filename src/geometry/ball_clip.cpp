@@ -34,12 +34,15 @@ ClippedBall closed_form(double R, const std::vector<const ClipPlane*>& cut) {
   ClippedBall out;
   out.free_area = 4.0 * M_PI * R * R;
   out.faces.reserve(cut.size());
+  double sum_h = 0.0;
   for (const ClipPlane* p : cut) {
+    sum_h += p->h;
     out.removed_volume += cap_volume(R, p->h);
     out.free_area -= 2.0 * M_PI * R * (R - p->h);
     out.faces.push_back({p->id, p->n, p->h, M_PI * (R * R - p->h * p->h), p->h * p->n});
   }
   out.volume = ball_volume(R) - out.removed_volume;
+  out.free_area_slope = 2.0 * out.free_area / R - 2.0 * M_PI * sum_h;
   return out;
 }
 
@@ -142,7 +145,7 @@ ClippedBall BallClipper::exact(double R) {
   if (!polygons_made_) make_polygons();
   ClippedBall out;
   out.impinged = true;
-  double sum_solid = 0.0;
+  double sum_solid = 0.0, sum_h_arc = 0.0;
   bool centre_inside = true;
   for (std::size_t f = 0; f < cut_.size(); ++f) {
     const ClipPlane& p = *cut_[f];
@@ -161,18 +164,24 @@ ClippedBall BallClipper::exact(double R) {
     // The cone over Γ_f, removed from the ball's sector of the same solid angle.
     out.removed_volume += (R * R * R * solid_angle - p.h * dp.area) / 3.0;
     sum_solid += solid_angle;
+    sum_h_arc += p.h * dp.arc_angle;
     out.faces.push_back({p.id, p.n, p.h, dp.area,
                          p.h * p.n + dp.centroid.x() * e1 + dp.centroid.y() * e2});
   }
   if (!centre_inside) out.removed_volume += ball_volume(R);
   out.free_area = R * R * ((centre_inside ? 4.0 * M_PI : 0.0) - sum_solid);
+  out.free_area_slope = 2.0 * out.free_area / R - sum_h_arc;
   out.volume = ball_volume(R) - out.removed_volume;
   return out;
 }
 
 ClippedBall BallClipper::clip(double R, bool closed_form_caps) {
   assert(R <= reach_);
-  if (lowest_h_ <= -R) return ClippedBall{false, 0.0, ball_volume(R), 0.0, {}};
+  if (lowest_h_ <= -R) {  // nothing left
+    ClippedBall none;
+    none.removed_volume = ball_volume(R);
+    return none;
+  }
   std::vector<const ClipPlane*> cut;
   cut.reserve(cut_.size());
   for (const ClipPlane* p : cut_)

@@ -21,10 +21,10 @@ BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double c
   if (lo >= hi) return {circumradius, true, 0, {}};
   // The solve converges in R, not only in volume: near filling vol(R) is flat (∂vol/∂R, the
   // free area, tends to 0), so a volume test would leave R loose by orders of magnitude more
-  // than the stagger tolerance it is compared with. Stop when the Newton step or the bracket
+  // than the stagger tolerance it is compared with. Stop when the step or the bracket
   // is below kRadiusTolerance·R, or the volume is exact to rounding. (Session 13 tried keeping
   // R at the last radius evaluated, so that the ball returned is exactly at R: one more of 24
-  // stability runs then failed, so R takes the final Newton step.)
+  // stability runs then failed, so R takes the final step.)
   constexpr double kRadiusTolerance = 1e-14;
   constexpr double kVolumeRounding = 1e-16;
   constexpr int kMaxIterations = 200;
@@ -44,14 +44,27 @@ BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double c
     const double f = b.volume - Vt;
     if (std::abs(f) <= kVolumeRounding * Vt) break;
     (f > 0.0 ? hi : lo) = R;
-    const double newton = (b.free_area > 0.0) ? R - f / b.free_area : lo - 1.0;
-    if (newton > lo && newton < hi && std::abs(newton - R) <= kRadiusTolerance * R) {
-      R = newton;
+    // Halley's step (vol'' = ∂A_free/∂R): cubic convergence, so from a warm start (ΔR of
+    // 1e-6–1e-4 R) one step lands within rounding and the next clip confirms it, where Newton
+    // needs two. Newton's step where Halley's denominator is not positive or its step leaves
+    // the bracket, and bisection where Newton's does too.
+    const double A = b.free_area;
+    const double denominator = 2.0 * A * A - f * b.free_area_slope;
+    auto inside = [&](double r) { return r > lo && r < hi; };
+    double next = 0.5 * (lo + hi);
+    if (A > 0.0) {
+      const double halley = denominator > 0.0 ? R - 2.0 * f * A / denominator : lo - 1.0;
+      const double newton = R - f / A;
+      if (inside(halley)) next = halley;
+      else if (inside(newton)) next = newton;
+    }
+    if (inside(next) && std::abs(next - R) <= kRadiusTolerance * R) {
+      R = next;
       break;
     }
     if (hi - lo <= kRadiusTolerance * hi) break;
     if (it == kMaxIterations) break;
-    R = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
+    R = next;
   }
   out.R = R;
   return out;

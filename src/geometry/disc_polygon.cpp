@@ -13,18 +13,47 @@ namespace {
 
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
+// The solid angle of the triangle (origin, a, b) of the plane seen from height h > 0, as the
+// complex number whose argument is half of it (Van Oosterom & Strackee 1983, divided by h):
+// positive when a → b turns counter-clockwise about the origin. Its real part
+// |a'||b'| + a·b + h(|a'| + |b'| + h), with |a'| = sqrt(|a|² + h²) >= |a|, is positive, so each
+// half-angle lies in (−π/2, π/2).
+Vec2 triangle_turn(const Vec2& a, const Vec2& b, double h) {
+  const double la = std::sqrt(a.squaredNorm() + h * h);
+  const double lb = std::sqrt(b.squaredNorm() + h * h);
+  return Vec2(la * lb + a.dot(b) + h * (la + lb + h), cross(a, b));
+}
+
 // Accumulates ∮ contributions of boundary pieces.
 struct BoundaryIntegrals {
   double rho, h, R;
   double area = 0.0;
   Vec2 moment = Vec2::Zero();
   double solid_angle = 0.0;
+  double arc_angle = 0.0;
+  // The segments' solid angles, summed as the product of their turns (one atan2 at the end
+  // instead of one per segment): `turn` is the product scaled to |re| + |im| = 1, `wraps` the
+  // times its argument crossed the negative real axis (each factor turns by less than π/2, so a
+  // crossing is a change of half-plane in the direction of the turn).
+  Vec2 turn = Vec2(1.0, 0.0);
+  int wraps = 0;
 
   void segment(const Vec2& a, const Vec2& b) {
     const double twice = cross(a, b);
     area += 0.5 * twice;
     moment += (a + b) * (twice / 6.0);
-    solid_angle += triangle_solid_angle(a, b, h);
+    const Vec2 w = triangle_turn(a, b, h);
+    const bool upper = turn.y() >= 0.0;
+    Vec2 next(turn.x() * w.x() - turn.y() * w.y(), turn.x() * w.y() + turn.y() * w.x());
+    next /= std::abs(next.x()) + std::abs(next.y());
+    const bool next_upper = next.y() >= 0.0;
+    if (w.y() > 0.0 && upper && !next_upper) ++wraps;
+    if (w.y() < 0.0 && !upper && next_upper) --wraps;
+    turn = next;
+  }
+  // The segments' total (−0 taken as +0, the upper half-plane, as in the wrap test).
+  double segments_solid_angle() const {
+    return 2.0 * (std::atan2(turn.y() + 0.0, turn.x()) + 2.0 * M_PI * wraps);
   }
   void arc(const Vec2& from, const Vec2& to) {
     // Counter-clockwise angle from `from` to `to`, in [0, 2π). A tiny negative value is the
@@ -32,6 +61,7 @@ struct BoundaryIntegrals {
     double dtheta = std::atan2(cross(from, to), from.dot(to));
     if (dtheta < 0.0) dtheta = dtheta > -1e-10 ? 0.0 : dtheta + 2.0 * M_PI;
     area += 0.5 * rho * rho * dtheta;
+    arc_angle += dtheta;
     // ∫ over the arc of (x, y) dA = (ρ³/3)(sin θb − sin θa, cos θa − cos θb), and both ends lie
     // on the circle: (cos θ, sin θ) = p/ρ.
     const double c = rho * rho / 3.0;
@@ -62,16 +92,6 @@ Crossing circle_crossing(const Vec2& a, const Vec2& b, double rho) {
 }
 
 }  // namespace
-
-double triangle_solid_angle(const Vec2& a, const Vec2& b, double h) {
-  // Van Oosterom & Strackee (1983) with the apex at (0, 0, h) below the plane of the vertices
-  // P0 = (0,0,h), A = (a,h), B = (b,h) relative to the viewpoint.
-  const double la = std::sqrt(a.squaredNorm() + h * h);
-  const double lb = std::sqrt(b.squaredNorm() + h * h);
-  const double numerator = h * cross(a, b);
-  const double denominator = h * la * lb + h * h * (la + lb) + (a.dot(b) + h * h) * h;
-  return 2.0 * std::atan2(numerator, denominator);
-}
 
 DiscPolygonResult disc_polygon(double rho, double h, const std::vector<Vec2>& polygon) {
   DiscPolygonResult out;
@@ -144,11 +164,13 @@ DiscPolygonResult disc_polygon(double rho, double h, const std::vector<Vec2>& po
     out.area = M_PI * rho2;
     out.solid_angle = 2.0 * M_PI * (1.0 - h / acc.R);
     out.disc_inside = true;
+    out.arc_angle = 2.0 * M_PI;
     return out;
   }
   out.area = acc.area;
   out.centroid = acc.area > 0.0 ? Vec2(acc.moment / acc.area) : Vec2::Zero();
-  out.solid_angle = acc.solid_angle;
+  out.solid_angle = acc.solid_angle + acc.segments_solid_angle();
+  out.arc_angle = acc.arc_angle;
   return out;
 }
 

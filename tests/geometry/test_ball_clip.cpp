@@ -206,6 +206,38 @@ TEST_CASE("derivatives of the volume: dV/dh = S, dV/dR = free area, dV/dn = -S c
   }
 }
 
+TEST_CASE("the free area's slope: dA/dR against central differences, caps and impinged balls",
+          "[geometry][ball_clip]") {
+  // A_free is smooth in R away from the radii where a plane starts to cut (h = R) or two discs
+  // start to meet; the random cells below sit far from those. Step 1e-6 as above: truncation
+  // ~1e-12, rounding ~1e-10 of O(1) areas.
+  constexpr double kStep = 1e-6, kFD = 1e-6;
+  std::mt19937_64 rng(41);
+  int impinged = 0, caps = 0;
+  for (int cell = 0; cell < 60; ++cell) {
+    std::vector<ClipPlane> planes;
+    // The first cells: two or three shallow caps, mostly apart (the closed form).
+    const bool shallow = cell < 15;
+    const int m = shallow ? 2 + static_cast<int>(rng() % 2) : 4 + static_cast<int>(rng() % 10);
+    for (int k = 0; k < m; ++k)
+      planes.push_back({ets::test::random_unit(rng), uniform(rng, shallow ? 0.9 : 0.5, 0.97), k});
+    if (cell % 7 == 0) planes.push_back({ets::test::random_unit(rng), -0.2, m});  // centre outside
+    const double R = 1.0;
+    const auto base = clip_ball(R, planes);
+    (base.impinged ? impinged : caps) += 1;
+    const double slope = (clip_ball(R + kStep, planes).free_area -
+                          clip_ball(R - kStep, planes).free_area) / (2 * kStep);
+    INFO("cell " << cell << (base.impinged ? " (impinged)" : " (caps)"));
+    CHECK(base.free_area_slope == Approx(slope).epsilon(kFD).margin(kFD));
+  }
+  CHECK(impinged > 20);
+  CHECK(caps > 3);
+  // The bare sphere and one cap in closed form: 8πR, and 4πR + 2πh.
+  CHECK(clip_ball(2.0, {}).free_area_slope == Approx(16 * M_PI).epsilon(1e-15));
+  CHECK(clip_ball(1.0, {{Vec3::UnitZ(), 0.3, 0}}).free_area_slope ==
+        Approx(4 * M_PI + 0.6 * M_PI).epsilon(1e-15));
+}
+
 TEST_CASE("a filled cell: the ball at the circumradius is the polyhedron", "[geometry][ball_clip]") {
   // Cube of half-side a: circumradius a√3. Volume (2a)³, six faces of area (2a)².
   const double a = 0.7;

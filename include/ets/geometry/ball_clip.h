@@ -26,6 +26,10 @@ struct ClippedBall {
   /// keeps its relative precision when it is small: the energy is built from it.
   double removed_volume = 0.0;
   double free_area = 0.0;  ///< area of the sphere |y| = R inside every half-space, m² (∂vol/∂R)
+  /// ∂A_free/∂R = 2 A_free/R − Σ_f h_f Θ_f, m, with Θ_f the angle face f's boundary runs along
+  /// its disc's rim (2π for a cap): each rim moves out by R/ρ_f per unit of R, and the solid
+  /// angle per unit area there is |h_f|/R³. ∂²vol/∂R², for the R solve's Halley steps.
+  double free_area_slope = 0.0;
   std::vector<FaceContact> faces;  ///< one per plane that leaves a face of positive area
 };
 

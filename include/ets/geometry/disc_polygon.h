@@ -14,15 +14,13 @@ struct DiscPolygonResult {
   Vec2 centroid = Vec2::Zero();   ///< in the plane's coordinates, origin at the disc centre
   double solid_angle = 0.0;       ///< sr, as seen from the point at height h above the origin
   bool disc_inside = false;       ///< the whole disc lies in the polygon (no impingement)
+  /// The angle the region's boundary runs along the circle, rad (2π when the disc lies inside).
+  double arc_angle = 0.0;
 };
 
 /// Disc of radius rho centred at the origin ∩ convex polygon (vertices counter-clockwise).
 /// `h` > 0 is the distance of the viewpoint from the plane, R = sqrt(rho² + h²) its distance to
 /// the disc rim. An empty polygon (< 3 vertices) gives an empty result.
 DiscPolygonResult disc_polygon(double rho, double h, const std::vector<Vec2>& polygon);
-
-/// Solid angle of the triangle (origin, a, b) of the plane seen from height h: signed,
-/// positive when a → b turns counter-clockwise about the origin.
-double triangle_solid_angle(const Vec2& a, const Vec2& b, double h);
 
 }  // namespace ets
