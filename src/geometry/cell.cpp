@@ -65,23 +65,28 @@ ConvexPolyhedron cell_polyhedron(const Vec3& xi, const std::vector<ClipPlane>& p
   return cell;
 }
 
+double twice_face_area(const ConvexPolyhedron& cell, const PolyFace& f, Vec3& moment) {
+  const Vec3& a = cell.vertex(f, 0);
+  double twice_area = 0.0;
+  moment = Vec3::Zero();
+  for (int k = 1; k + 1 < f.size; ++k) {
+    const Vec3& b = cell.vertex(f, k);
+    const Vec3& c = cell.vertex(f, k + 1);
+    const double t = (b - a).cross(c - a).norm();
+    twice_area += t;
+    moment += t * (a + b + c) / 3.0;
+  }
+  return twice_area;
+}
+
 CellGeometry cell_geometry(const ConvexPolyhedron& cell, const Vec3& xi) {
   CellGeometry g;
   g.volume = cell.volume();
   g.circumradius = cell.max_vertex_distance();
   g.vertices = cell.vertices();
   for (const PolyFace& f : cell.faces()) {
-    // A triangle fan from the first vertex: the area and the area-weighted centroid.
-    const Vec3& a = cell.vertex(f, 0);
-    double twice_area = 0.0;
-    Vec3 moment = Vec3::Zero();
-    for (int k = 1; k + 1 < f.size; ++k) {
-      const Vec3& b = cell.vertex(f, k);
-      const Vec3& c = cell.vertex(f, k + 1);
-      const double t = (b - a).cross(c - a).norm();
-      twice_area += t;
-      moment += t * (a + b + c) / 3.0;
-    }
+    Vec3 moment;
+    const double twice_area = twice_face_area(cell, f, moment);
     if (!(twice_area > 0.0)) continue;
     double perimeter = 0.0;
     for (int k = 0; k < f.size; ++k)

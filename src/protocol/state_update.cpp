@@ -57,14 +57,26 @@ struct CellInput {
   BallRadius radius;
 };
 
-// The planes of C_i for the R solve: its face neighbours and every wall (as the uncached path).
-std::vector<ClipPlane> exact_planes(int i, const Bed& bed, const CellGeometry& g,
-                                    const Container& container) {
+// The planes of C_i for the R solve, picked from the `planes` it was clipped or rebuilt from
+// (radical planes of the candidates, then every wall): the neighbours across its faces of
+// positive area in index order, then every wall, as cell_planes gives them after a CGAL
+// tessellation (the same bits: each radical plane is made from the same two centres).
+std::vector<ClipPlane> face_planes(const ConvexPolyhedron& cell,
+                                   const std::vector<ClipPlane>& planes) {
   std::vector<int> nb;
-  for (const CellFace& f : g.faces)
-    if (f.id >= 0) nb.push_back(f.id);
+  for (const PolyFace& f : cell.faces()) {
+    Vec3 moment;
+    if (f.id >= 0 && twice_face_area(cell, f, moment) > 0.0) nb.push_back(f.id);
+  }
   std::sort(nb.begin(), nb.end());
-  return cell_planes(i, bed.x, bed.R0, nb, container);
+  std::vector<ClipPlane> out;
+  out.reserve(nb.size() + kWallCount);
+  for (int j : nb)
+    out.push_back(*std::find_if(planes.begin(), planes.end(),
+                                [j](const ClipPlane& p) { return p.id == j; }));
+  for (const ClipPlane& p : planes)
+    if (p.id < 0) out.push_back(p);
+  return out;
 }
 
 // The exact cell of i from the particles within the interaction cutoff of a trial
@@ -77,10 +89,11 @@ std::vector<ClipPlane> exact_planes(int i, const Bed& bed, const CellGeometry& g
 //
 // With a `topology` (the combinatorics of this cell at an earlier update), the cell is first
 // rebuilt from it, which gives the clipped cell when it succeeds (cell_topology.h); a cell
-// that had to be clipped leaves its own topology there. `rebuilt` says which the cell was.
-CellGeometry local_cell(int i, const Bed& bed, const NeighborGrid& grid, double R0_max,
-                        double rho, const Container& container, CellTopology* topology,
-                        char& rebuilt) {
+// that had to be clipped leaves its own topology there. `rebuilt` says which the cell was,
+// `planes` holds the planes of the last gathering.
+ConvexPolyhedron local_cell(int i, const Bed& bed, const NeighborGrid& grid, double R0_max,
+                            double rho, const Container& container, CellTopology* topology,
+                            std::vector<ClipPlane>& planes, char& rebuilt) {
   rho = std::max(rho, bed.R0[i]);
   const auto [lo, hi] = cell_bounds(bed.x[i], container);
   for (;;) {
@@ -92,16 +105,16 @@ CellGeometry local_cell(int i, const Bed& bed, const NeighborGrid& grid, double 
       else candidates.push_back(j);
     });
     if (coincident) return {};  // no plane between them: an empty cell, reported as such
-    const std::vector<ClipPlane> planes = cell_planes(i, bed.x, bed.R0, candidates, container);
+    planes = cell_planes(i, bed.x, bed.R0, candidates, container);
     ConvexPolyhedron cell;
     rebuilt = topology && rebuild_cell(*topology, planes, lo, hi, cell);
     if (!rebuilt) cell = cell_polyhedron(bed.x[i], planes, container);
-    CellGeometry g = cell_geometry(cell, bed.x[i]);
-    if (cell.empty() || g.circumradius <= rho || !std::isfinite(g.circumradius)) {
+    const double circumradius = cell.max_vertex_distance();
+    if (cell.empty() || circumradius <= rho || !std::isfinite(circumradius)) {
       if (topology && !rebuilt) *topology = cell_topology(cell);
-      return g;
+      return cell;
     }
-    rho = std::min(1.25 * g.circumradius, 2.0 * rho);
+    rho = std::min(1.25 * circumradius, 2.0 * rho);
   }
 }
 
@@ -226,10 +239,13 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
       if (!exact[i]) continue;
       const double seed = seeded ? state.circumradius[i] : cache->references[i].cell.circumradius;
       CellTopology* topology = topologies ? &(*topologies)[i] : nullptr;
-      CellGeometry g = local_cell(i, bed, *grid, R0_max, kCellSeedMargin * seed, container,
-                                  topology, rebuilt[i]);
-      cells[i] = CellInput{g.volume, g.circumradius, exact_planes(i, bed, g, container), false, {}};
-      if (cache) cache->references[i] = volume_reference(i, bed.x, std::move(g), container);
+      std::vector<ClipPlane> planes;
+      const ConvexPolyhedron cell = local_cell(i, bed, *grid, R0_max, kCellSeedMargin * seed,
+                                               container, topology, planes, rebuilt[i]);
+      cells[i] = CellInput{cell.volume(), cell.max_vertex_distance(), face_planes(cell, planes),
+                           false, {}};
+      // The faces' areas and centroids only for the linearisation.
+      if (cache) cache->references[i] = volume_reference(i, bed.x, cell_geometry(cell, bed.x[i]), container);
     }
   }
   for (int i = 0; i < n; ++i) {

@@ -44,6 +44,10 @@ struct CellGeometry {
   std::vector<Vec3> vertices;
 };
 
+/// Twice the area of face f of `cell` (a fan from its first vertex), and the fan's
+/// area-weighted sum of triangle centroids (relative coordinates, times twice the area).
+double twice_face_area(const ConvexPolyhedron& cell, const PolyFace& f, Vec3& moment);
+
 /// The geometry of `cell` (coordinates relative to xi, as cell_polyhedron makes them).
 CellGeometry cell_geometry(const ConvexPolyhedron& cell, const Vec3& xi);
 
