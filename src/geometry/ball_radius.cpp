@@ -31,14 +31,14 @@ BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double c
 
   // The face polygons are made once for radii up to a little above the first guess, and again
   // only when an iterate goes beyond (the iterates of a warm start stay within ~1e-3 of it).
-  constexpr double kReachMargin = 1e-2;
+  constexpr double kClipperHeadroom = 1e-2;
   double R = std::clamp(R_guess, lo, hi);
   std::optional<BallClipper> clipper;
   BallRadius out;
   for (int it = 1; it <= kMaxIterations; ++it) {
     out.iterations = it;
     if (!clipper || R > clipper->reach())
-      clipper.emplace(cell_planes, std::min(hi, R * (1.0 + kReachMargin)));
+      clipper.emplace(cell_planes, std::min(hi, R * (1.0 + kClipperHeadroom)));
     out.ball = clipper->clip(R);
     const ClippedBall& b = out.ball;
     const double f = b.volume - Vt;

@@ -6,14 +6,6 @@
 
 namespace ets {
 
-namespace {
-
-// A plane with h > reach·(1 + kReachMargin) lies beyond every vertex by more than rounding
-// and the polyhedron's 1e-12 on-plane tolerance, so it can neither cut nor touch a face.
-constexpr double kReachMargin = 1e-9;
-
-}  // namespace
-
 ClipPlane radical_plane(const Vec3& xi, double R0i, const Vec3& xj, double R0j, int j) {
   const Vec3 r = xj - xi;
   const double d = r.norm();
@@ -58,7 +50,7 @@ ConvexPolyhedron cell_polyhedron(const Vec3& xi, const std::vector<ClipPlane>& p
             [](const ClipPlane* a, const ClipPlane* b) { return a->h < b->h; });
   double reach = cell.max_vertex_distance();
   for (const ClipPlane* p : by_distance) {
-    if (p->h > reach * (1.0 + kReachMargin)) break;
+    if (p->h > reach * (1.0 + ConvexPolyhedron::kReachMargin)) break;
     if (cell.clip(*p)) reach = cell.max_vertex_distance();
     if (cell.empty()) break;
   }

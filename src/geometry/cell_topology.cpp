@@ -10,8 +10,6 @@ namespace {
 // by up to 1/det times their own motion; such a vertex is left to the clip, whose rounding
 // there is no better, so that the two never disagree by more than ~1e-13 of the scale.
 constexpr double kMinDeterminant = 1e-3;
-// As cell_polyhedron's reach test: a plane beyond every vertex by this factor cannot cut.
-constexpr double kReachMargin = 1e-9;
 
 }  // namespace
 
@@ -81,7 +79,7 @@ bool rebuild_cell(const CellTopology& t, const std::vector<ClipPlane>& planes, c
   const double reach = std::sqrt(max_r2);
   for (std::size_t p = 0; p < planes.size(); ++p) {
     const ClipPlane& plane = planes[p];
-    if (plane.h > reach * (1.0 + kReachMargin)) continue;
+    if (plane.h > reach * (1.0 + ConvexPolyhedron::kReachMargin)) continue;
     const int f = face_of[p];
     for (std::size_t v = 0; v < vertices.size(); ++v) {
       const std::array<int, 3>& on = t.vertex_faces[v];

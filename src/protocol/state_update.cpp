@@ -245,7 +245,9 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
       cells[i] = CellInput{cell.volume(), cell.max_vertex_distance(), face_planes(cell, planes),
                            false, {}};
       // The faces' areas and centroids only for the linearisation.
-      if (cache) cache->references[i] = volume_reference(i, bed.x, cell_geometry(cell, bed.x[i]), container);
+      if (cache)
+        cache->references[i] =
+            volume_reference(i, bed.x, cell_geometry(cell, bed.x[i]), container);
     }
   }
   for (int i = 0; i < n; ++i) {

@@ -24,6 +24,9 @@ class ConvexPolyhedron {
  public:
   /// Vertices closer than this times the scale to a cutting plane count as on it.
   static constexpr double kOnPlaneTolerance = 1e-12;
+  /// A plane with h > max_vertex_distance()·(1 + kReachMargin) lies beyond every vertex by
+  /// more than rounding and the on-plane tolerance: it can neither cut nor touch a face.
+  static constexpr double kReachMargin = 1e-9;
   /// The scale of box(lo, hi): its extent and distance from the origin.
   static double box_scale(const Vec3& lo, const Vec3& hi);
 
