@@ -257,23 +257,41 @@ class IncrementSolver {
     // Once per attempt, where the stagger of a loaded bed under displacement control fails (its
     // minimiser, or its convergence): the relaxation of the consistent forces from where the
     // stagger stopped. Converged, the next pass and update check it as after consistent Newton.
-    // It starts from the updated state of lowest residual ratio in the attempt, if any: where
-    // the stagger diverges, its last state can be far worse (measured: 6.3 against 0.04).
+    // It starts from the updated state of lowest residual ratio in the attempt: the
+    // prediction's, each pass's, and where a failed minimiser stopped. Where the stagger
+    // diverges its last state can be far worse (measured: 6.3 against 0.04), and so can a failed
+    // first pass's end (the demo's increment 43: 94.5 against 0.68 at the prediction), or
+    // better (the wall test below: 0.16 against 0.30).
     const bool may_relax = options_.consistent_relaxation > 0 && loaded && punch_force == 0.0;
     bool relaxed = false;
     struct Lowest {
       double residual_ratio = std::numeric_limits<double>::infinity();
       std::vector<Vec3> x;
       ParticleState state;
+      std::string from;
     } lowest;
-    auto rescue = [&](int pass) {
+    auto consider = [&](const ParticleState& s, std::string from) {
+      const PotentialResult r = evaluate_updated(bed, container, s);
+      if (r.valid && r.residual_ratio < lowest.residual_ratio)
+        lowest = {r.residual_ratio, bed.x, s, std::move(from)};
+    };
+    if (may_relax) consider(state, "the prediction");
+    // `moved`: bed.x is where the failed minimiser of `pass` stopped, not yet updated.
+    auto rescue = [&](int pass, bool moved) {
       if (relaxed || !may_relax) return false;
       relaxed = true;
+      if (moved && container.first_outside(bed.x) < 0) {
+        ParticleState at_end = state;
+        if (update(bed, container, Vpl_committed, at_end).ok)
+          consider(at_end, "where pass " + std::to_string(pass) + "'s minimiser stopped");
+      }
+      std::string start = "where pass " + std::to_string(pass) + " ended";
       if (lowest.x.size() == bed.x.size()) {
         bed.x = lowest.x;
         state = lowest.state;
+        start = lowest.from;
       }
-      if (!relax(bed, container, Vpl_committed, state, pass)) {
+      if (!relax(bed, container, Vpl_committed, state, pass, start)) {
         if (options_.max_seconds > 0.0 && seconds_since(start_) > options_.max_seconds) {
           a.timed_out = true;
           a.message = "time limit of " + fmt(options_.max_seconds) +
@@ -313,7 +331,7 @@ class IncrementSolver {
       // 1e-7 on large beds) still counts: the increment is accepted only on the residual of
       // its updated state.
       if (!s.converged() && !(s.residual_ratio <= options_.tolerance)) {
-        if (rescue(pass)) continue;
+        if (rescue(pass, std::isfinite(s.residual_ratio))) continue;
         if (!a.timed_out)
           a.message = std::string("minimiser: ") + to_string(s.termination) + " (" + s.message +
                       "), residual ratio " + fmt(s.residual_ratio) + " in pass " +
@@ -332,12 +350,7 @@ class IncrementSolver {
         a.message = "state update: " + up.message;
         return a;
       }
-      const auto t1 = Clock::now();
-      PotentialData report{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr,
-                           nullptr, force_floor(options_.tolerance) * fallback_force()};
-      report.cap_fast_path = options_.cap_fast_path;
-      const PotentialResult r = evaluate_potential(report, bed.x);
-      summary_.seconds_geometry += seconds_since(t1);
+      const PotentialResult r = evaluate_updated(bed, container, state);
       if (!r.valid) {  // its residual ratio (0) would pass any test
         a.message = "the updated state has no valid potential (a centre outside its cell) in pass " +
                     std::to_string(pass);
@@ -346,7 +359,7 @@ class IncrementSolver {
       measure(container, totals_, r, a.row);
       a.row.stagger_change = up.change;
       if (may_relax && r.residual_ratio < lowest.residual_ratio)
-        lowest = {r.residual_ratio, bed.x, state};
+        lowest = {r.residual_ratio, bed.x, state, "the update of pass " + std::to_string(pass)};
       if (options_.stagger == Stagger::Lagged ||
           (up.change <= options_.stagger_tol && r.residual_ratio <= options_.tolerance)) {
         a.ok = true;
@@ -360,7 +373,7 @@ class IncrementSolver {
         best_pass = pass;
       }
       if (pass >= options_.max_passes || pass - best_pass >= kStagnantPasses) {
-        if (rescue(pass)) continue;
+        if (rescue(pass, false)) continue;
         if (!a.timed_out)
           a.message = "stagger did not converge in " + std::to_string(pass) +
                       " passes: change " + fmt(up.change) + ", volume change " +
@@ -409,12 +422,12 @@ class IncrementSolver {
   // times lower (as the stagger retries Newton), down to the tolerance. Each stage's outcome is
   // written on the progress stream.
   bool relax(Bed& bed, const Container& container, const std::vector<double>& Vpl_committed,
-             ParticleState& state, int pass) {
+             ParticleState& state, int pass, std::string start) {
     const double target = kNewtonMargin * options_.tolerance;
     double goal = std::max(target, options_.consistent_newton);
     int steps_left = options_.consistent_relaxation;
     ++summary_.consistent_relaxations;
-    while (steps_left > 0) {
+    for (; steps_left > 0; start = "the last stage") {
       const auto t0 = Clock::now();
       ConsistentRelaxationOptions o;
       o.target = goal;
@@ -436,8 +449,9 @@ class IncrementSolver {
                           s.seconds_tessellation, s.seconds_geometry, bed.size());
       if (options_.progress)
         *options_.progress << "ets:   consistent relaxation from residual ratio "
-                           << fmt(s.start_residual_ratio) << " (pass " << pass << ") to "
-                           << fmt(goal) << (s.converged ? " converged" : " did not converge")
+                           << fmt(s.start_residual_ratio) << " (pass " << pass << ", from "
+                           << start << ") to " << fmt(goal)
+                           << (s.converged ? " converged" : " did not converge")
                            << ": " << s.message << "; " << s.steps << " steps, "
                            << seconds_text(t0) << " s" << std::endl;
       if (!s.converged) return false;
@@ -479,6 +493,18 @@ class IncrementSolver {
                          << s.steps << " steps, " << s.state_updates << " state updates, "
                          << seconds_text(t0) << " s" << std::endl;
     return s.converged;
+  }
+
+  // The forces of an updated state as §7 reports them (no volume feedback).
+  PotentialResult evaluate_updated(const Bed& bed, const Container& container,
+                                   const ParticleState& state) {
+    const auto t0 = Clock::now();
+    PotentialData report{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr,
+                         nullptr, force_floor(options_.tolerance) * fallback_force()};
+    report.cap_fast_path = options_.cap_fast_path;
+    const PotentialResult r = evaluate_potential(report, bed.x);
+    summary_.seconds_geometry += seconds_since(t0);
+    return r;
   }
 
   StateUpdateSummary update(const Bed& bed, const Container& container,

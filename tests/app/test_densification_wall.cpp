@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "ets/app/run_case.h"
 #include "ets/io/case_file.h"
@@ -31,19 +32,22 @@ const char* kCase =
     "[loading]\ntarget_solid_fraction = 0.78\nincrements = 1\n"
     "[solver]\nmethod = \"lbfgs\"\ntolerance = 1e-6\n";
 
-CaseResult compact_with(int relaxation_steps) {
+CaseResult compact_with(int relaxation_steps, const std::string& extra = "",
+                        std::string* log = nullptr) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "ets_test_densification_wall";
   fs::create_directories(dir);
   fs::copy_file(fs::path(ETS_SOURCE_DIR) / "tests/data/densification_wall_30.csv", dir / "bed.csv",
                 fs::copy_options::overwrite_existing);
   { std::ofstream(dir / "case.toml") << kCase; }
-  const CaseSpec spec = read_case((dir / "case.toml").string(),
-                                  {"solver.consistent_relaxation=" + std::to_string(relaxation_steps)});
+  std::vector<std::string> sets{"solver.consistent_relaxation=" + std::to_string(relaxation_steps)};
+  if (!extra.empty()) sets.push_back(extra);
+  const CaseSpec spec = read_case((dir / "case.toml").string(), sets);
   std::ostringstream progress;
   CaseResult r = compact_case(spec, make_initial_bed(spec), progress);
   fs::remove_all(dir);
   INFO(progress.str());
+  if (log) *log = progress.str();
   return r;
 }
 
@@ -71,4 +75,21 @@ TEST_CASE("the consistent relaxation passes an increment of the densification wa
   CHECK(row.stagger_change <= 1e-6);
   CHECK(std::abs(row.upper_punch_pressure - row.lower_punch_pressure) <=
         1e-5 * row.upper_punch_pressure);
+}
+
+// A relaxation starts from the updated state of lowest residual ratio in its attempt, where a
+// failed minimiser stopped included. Passes of two evaluations fail every time here, so the
+// relaxation alone (and Newton after it) carries the increment, and its checking pass starts
+// converged. On this bed the first pass's end (residual ratio 0.16 once updated) beats the
+// prediction (0.30); on the demo's increment 43 it was the other way round (94.5 against 0.68).
+TEST_CASE("a relaxation after a failed first pass starts from its best state",
+          "[app][consistent_relaxation]") {
+  std::string log;
+  const CaseResult r = compact_with(5000, "solver.max_iterations=2", &log);
+  INFO(log);
+  CHECK(log.find("(pass 1, from where pass 1's minimiser stopped)") != std::string::npos);
+  REQUIRE(r.summary.status == "converged");
+  CHECK(r.summary.consistent_relaxations_converged == 1);
+  REQUIRE(r.rows.size() == 1);
+  CHECK(r.rows.back().residual_ratio <= 1e-6);
 }
