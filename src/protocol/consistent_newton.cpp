@@ -109,7 +109,7 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
   summary.steps = r.steps;
   summary.state_updates = forces.state_updates();
   summary.tessellations = forces.tessellations();
-    summary.cells_rebuilt = forces.cells_rebuilt();
+  summary.cells_rebuilt = forces.cells_rebuilt();
   summary.seconds_tessellation = forces.seconds_tessellation();
   summary.seconds_geometry = forces.seconds_geometry();
   summary.residual_ratio =

@@ -490,7 +490,12 @@ class IncrementSolver {
     if (!s.converged && options_.progress)
       *options_.progress << "ets:   consistent Newton from residual ratio " << fmt(s.residual_ratio)
                          << " (pass " << pass << ") did not converge: " << s.message << "; "
-                         << s.steps << " steps, " << s.state_updates << " state updates, "
+                         << s.steps << " steps (residual ratio "
+                         << fmt(s.history.empty() ? s.residual_ratio : s.history.back())
+                         << " at the last, "
+                         << fmt(s.history.empty() ? s.residual_ratio
+                                                  : *std::min_element(s.history.begin(), s.history.end()))
+                         << " lowest), " << s.state_updates << " state updates, "
                          << seconds_text(t0) << " s" << std::endl;
     return s.converged;
   }
