@@ -138,6 +138,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   summary.polished_passes = c.polished_passes;
   summary.consistent_newton_runs = c.consistent_newton_runs;
   summary.consistent_newton_converged = c.consistent_newton_converged;
+  summary.consistent_newton_improved = c.consistent_newton_improved;
   summary.consistent_relaxations = c.consistent_relaxations;
   summary.consistent_relaxations_converged = c.consistent_relaxations_converged;
   summary.consistent_relaxation_steps = c.consistent_relaxation_steps;

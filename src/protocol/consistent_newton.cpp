@@ -16,6 +16,9 @@ namespace ets {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+// A solve that does not converge still returns its best point when that is this much better
+// than the start.
+constexpr double kImproved = 0.1;
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -34,10 +37,15 @@ class NewtonProblem {
       trial_ = current_;
       return forces_.evaluate(z, trial_, F, trial_rr_);
     };
-    p.check = [this](const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    p.check = [this](const Eigen::VectorXd& z, const Eigen::VectorXd&) {
       current_ = trial_;
       rr_ = trial_rr_;
       summary_.history.push_back(rr_);
+      if (rr_ < best_rr_) {
+        best_rr_ = rr_;
+        best_z_ = z;
+        best_ = current_;
+      }
       return rr_ <= target_;
     };
     p.prepare = [this](const Eigen::VectorXd& z) { return factorise(z); };
@@ -52,6 +60,10 @@ class NewtonProblem {
 
   const ParticleState& state() const { return current_; }  ///< S of the last checked point
   double residual_ratio() const { return rr_; }
+  /// The checked point of lowest residual ratio (the start included), its S and ratio.
+  const Eigen::VectorXd& best_z() const { return best_z_; }
+  const ParticleState& best_state() const { return best_; }
+  double best_residual_ratio() const { return best_rr_; }
 
  private:
   // The frozen Hessian at the current point with the volume feedback of its state, in the
@@ -75,8 +87,10 @@ class NewtonProblem {
 
   ScaledConsistentForces& forces_;
   double target_;
-  ParticleState current_, trial_;
+  ParticleState current_, trial_, best_;
   double trial_rr_ = 0.0, rr_ = 0.0;
+  double best_rr_ = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best_z_;
   SparseCholesky cholesky_;
   ConsistentNewtonSummary& summary_;
 };
@@ -116,6 +130,14 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
       summary.history.empty() ? std::numeric_limits<double>::infinity() : summary.history.front();
   if (!r.converged) {
     summary.message = r.message;
+    // Steps that lowered the residual ratio tenfold are not thrown away (the demo's wall: from
+    // 9.8e-4 to 7.0e-7 in the 8 steps, against the target 5e-7).
+    if (newton_problem.best_residual_ratio() <= kImproved * summary.residual_ratio) {
+      bed.x = forces.positions(newton_problem.best_z());
+      state = newton_problem.best_state();
+      summary.residual_ratio = newton_problem.best_residual_ratio();
+      summary.improved = true;
+    }
     return summary;
   }
   bed.x = forces.positions(z);

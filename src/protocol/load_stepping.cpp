@@ -386,12 +386,15 @@ class IncrementSolver {
           r.residual_ratio <= options_.consistent_newton &&
           r.residual_ratio < kNewtonRetry * newton_failed_from) {
         // Converged: bed.x and state = S(bed.x) are the solution, the next pass starts
-        // converged there and the update checks §7's test. Not converged: the stagger goes on
-        // from its own state, as if Newton had not run (a stalled Newton ends at a contact
-        // kink, from which the stagger measured worse than from where it was).
-        if (consistent(bed, container, Vpl_committed, state, pass)) {
+        // converged there and the update checks §7's test. Improved: the stagger goes on from
+        // Newton's best point. Failed: from its own state, as if Newton had not run (a
+        // stalled Newton ends at a contact kink, from which the stagger measured worse than
+        // from where it was).
+        const Newton newton = consistent(bed, container, Vpl_committed, state, pass);
+        if (newton != Newton::failed) {
           acceleration = StaggerAcceleration();
-          checking = true;
+          checking = newton == Newton::converged;
+          if (!checking) newton_failed_from = r.residual_ratio;
           continue;
         }
         newton_failed_from = r.residual_ratio;
@@ -457,7 +460,8 @@ class IncrementSolver {
       if (!s.converged) return false;
       const bool done = goal <= target ||
                         (options_.consistent_newton > 0.0 &&
-                         consistent(bed, container, Vpl_committed, state, pass));
+                         consistent(bed, container, Vpl_committed, state, pass) ==
+                             Newton::converged);
       if (done) {
         ++summary_.consistent_relaxations_converged;
         return true;
@@ -469,8 +473,11 @@ class IncrementSolver {
 
   // A solve that does not converge is reported on the progress stream (non-convergence is
   // never silent); the stagger then goes on.
-  bool consistent(Bed& bed, const Container& container, const std::vector<double>& Vpl_committed,
-                  ParticleState& state, int pass) {
+  // Converged; not converged but improved tenfold, from the point returned (solve_consistent);
+  // or not converged, from where it started.
+  enum class Newton { converged, improved, failed };
+  Newton consistent(Bed& bed, const Container& container, const std::vector<double>& Vpl_committed,
+                    ParticleState& state, int pass) {
     const auto t0 = Clock::now();
     ConsistentNewtonOptions o;
     o.target = kNewtonMargin * options_.tolerance;
@@ -483,21 +490,20 @@ class IncrementSolver {
                          force_floor(options_.tolerance) * fallback_force(), o);
     ++summary_.consistent_newton_runs;
     summary_.consistent_newton_converged += s.converged;
+    summary_.consistent_newton_improved += s.improved;
     summary_.seconds_minimisation += s.seconds_factorization;
     summary_.seconds_factorization += s.seconds_factorization;
     count_state_updates(s.state_updates, s.tessellations, s.cells_rebuilt,
                         s.seconds_tessellation, s.seconds_geometry, bed.size());
-    if (!s.converged && options_.progress)
-      *options_.progress << "ets:   consistent Newton from residual ratio " << fmt(s.residual_ratio)
+    if (!s.converged && options_.progress && !s.history.empty())
+      *options_.progress << "ets:   consistent Newton from residual ratio " << fmt(s.history.front())
                          << " (pass " << pass << ") did not converge: " << s.message << "; "
-                         << s.steps << " steps (residual ratio "
-                         << fmt(s.history.empty() ? s.residual_ratio : s.history.back())
+                         << s.steps << " steps, residual ratio " << fmt(s.history.back())
                          << " at the last, "
-                         << fmt(s.history.empty() ? s.residual_ratio
-                                                  : *std::min_element(s.history.begin(), s.history.end()))
-                         << " lowest), " << s.state_updates << " state updates, "
-                         << seconds_text(t0) << " s" << std::endl;
-    return s.converged;
+                         << fmt(*std::min_element(s.history.begin(), s.history.end()))
+                         << (s.improved ? " lowest (kept)" : " lowest") << ", " << s.state_updates
+                         << " state updates, " << seconds_text(t0) << " s" << std::endl;
+    return s.converged ? Newton::converged : s.improved ? Newton::improved : Newton::failed;
   }
 
   // The forces of an updated state as §7 reports them (no volume feedback).

@@ -118,6 +118,37 @@ TEST_CASE("the stagger reaches the same states with and without consistent Newto
   CHECK(test::rel_diff(a.die_wall_pressure, b.die_wall_pressure) <= 1e-4);
 }
 
+TEST_CASE("a consistent Newton solve stopped short returns its best point once tenfold better",
+          "[protocol][consistent_newton]") {
+  Lattice lagged(0.6, Stagger::Lagged, 0.0);
+  const std::vector<double> committed = lagged.state.Vpl;
+  ParticleState start = lagged.state;
+  const double r0 = lagged.consistent_residual(start);
+  REQUIRE(r0 > 1e-2);
+  const std::vector<Vec3> x0 = lagged.bed.x;
+
+  // Two steps of a solve that converges quadratically in 3–6 (above): far below the start,
+  // short of a target it cannot reach in two.
+  ConsistentNewtonOptions o;
+  o.target = 1e-10;
+  o.newton.max_steps = 2;
+  ParticleState state = lagged.state;
+  const ConsistentNewtonSummary s =
+      solve_consistent(lagged.bed, lagged.box, lagged.material, committed, state,
+                       Lattice::kR0, lagged.floor(), o);
+  for (double h : s.history) UNSCOPED_INFO("residual ratio " << h);
+  REQUIRE_FALSE(s.converged);
+  REQUIRE(s.improved);
+  CHECK(s.residual_ratio <= 0.1 * r0);
+  CHECK(s.residual_ratio == *std::min_element(s.history.begin(), s.history.end()));
+  CHECK(lagged.bed.x != x0);
+  // The point returned is what it claims: its residual ratio, with `state` its S.
+  ParticleState again = state;
+  CHECK(lagged.consistent_residual(again) == Approx(s.residual_ratio).epsilon(1e-9));
+  for (std::size_t i = 0; i < state.R.size(); ++i)
+    CHECK(again.R[i] == Approx(state.R[i]).epsilon(1e-12));  // the R solve's own 1e-14
+}
+
 TEST_CASE("the consistent relaxation reaches Newton's fixed point from a lagged state",
           "[protocol][consistent_newton]") {
   Lattice lagged(0.6, Stagger::Lagged, 0.0);

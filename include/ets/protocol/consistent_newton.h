@@ -43,14 +43,17 @@ struct ConsistentNewtonSummary {
   int state_updates = 0;          ///< state updates, all uses
   int tessellations = 0;          ///< of them, CGAL tessellations (the others: local cells)
   int cells_rebuilt = 0;          ///< cells rebuilt from their topology, over all updates
-  double residual_ratio = 0.0;    ///< of the returned state (the start's when not converged)
+  bool improved = false;          ///< not converged, but returned a point 10× better than the start
+  double residual_ratio = 0.0;    ///< of the returned state (the start's, unless converged or improved)
   std::vector<double> history;    ///< residual ratio at the start and after every step
   double seconds_tessellation = 0.0, seconds_geometry = 0.0, seconds_factorization = 0.0;
 };
 
 /// From bed.x, solves F(x) = 0. `state` holds a state of the bed (the R guesses of the
 /// updates). Converged: bed.x is the solution and `state` = S(bed.x); not converged: both are
-/// as they were. `length` scales positions (R̄0), `force_floor` is
+/// as they were, unless a checked point has a residual ratio at most a tenth of the start's
+/// (`improved`): then they are the best such point and its S. `length` scales positions (R̄0),
+/// `force_floor` is
 /// PotentialData::force_floor (N). Exact cells at every update (no VolumeCache: the
 /// differences need F to be a function of x alone).
 ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
