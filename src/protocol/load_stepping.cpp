@@ -261,7 +261,7 @@ class IncrementSolver {
     // prediction's, each pass's, and where a failed minimiser stopped. Where the stagger
     // diverges its last state can be far worse (measured: 6.3 against 0.04), and so can a failed
     // first pass's end (the demo's increment 43: 94.5 against 0.68 at the prediction), or
-    // better (the wall test below: 0.16 against 0.30).
+    // better (test_densification_wall's bed with passes of two evaluations: 0.16 against 0.30).
     const bool may_relax = options_.consistent_relaxation > 0 && loaded && punch_force == 0.0;
     bool relaxed = false;
     struct Lowest {
@@ -430,7 +430,7 @@ class IncrementSolver {
     double goal = std::max(target, options_.consistent_newton);
     int steps_left = options_.consistent_relaxation;
     ++summary_.consistent_relaxations;
-    for (; steps_left > 0; start = "the last stage") {
+    while (steps_left > 0) {
       const auto t0 = Clock::now();
       ConsistentRelaxationOptions o;
       o.target = goal;
@@ -458,23 +458,23 @@ class IncrementSolver {
                            << ": " << s.message << "; " << s.steps << " steps, "
                            << seconds_text(t0) << " s" << std::endl;
       if (!s.converged) return false;
-      const bool done = goal <= target ||
-                        (options_.consistent_newton > 0.0 &&
-                         consistent(bed, container, Vpl_committed, state, pass) ==
-                             Newton::converged);
-      if (done) {
+      const Newton newton = goal <= target || options_.consistent_newton <= 0.0
+                                ? Newton::failed
+                                : consistent(bed, container, Vpl_committed, state, pass);
+      if (goal <= target || newton == Newton::converged) {
         ++summary_.consistent_relaxations_converged;
         return true;
       }
       goal = std::max(target, kNewtonRetry * goal);
+      start = newton == Newton::improved ? "Newton's best point" : "the last stage";
     }
     return false;
   }
 
-  // A solve that does not converge is reported on the progress stream (non-convergence is
-  // never silent); the stagger then goes on.
-  // Converged; not converged but improved tenfold, from the point returned (solve_consistent);
-  // or not converged, from where it started.
+  // Consistent Newton from bed.x: converged; not converged but improved tenfold, bed.x and
+  // state then its best point (solve_consistent); or not converged, both as they were. A
+  // solve that does not converge is reported on the progress stream (non-convergence is never
+  // silent).
   enum class Newton { converged, improved, failed };
   Newton consistent(Bed& bed, const Container& container, const std::vector<double>& Vpl_committed,
                     ParticleState& state, int pass) {
