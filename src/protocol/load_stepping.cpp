@@ -391,13 +391,16 @@ class IncrementSolver {
         // stalled Newton ends at a contact kink, from which the stagger measured worse than
         // from where it was).
         const Newton newton = consistent(bed, container, Vpl_committed, state, pass);
-        if (newton != Newton::failed) {
+        if (newton == Newton::converged) {
           acceleration = StaggerAcceleration();
-          checking = newton == Newton::converged;
-          if (!checking) newton_failed_from = r.residual_ratio;
+          checking = true;
           continue;
         }
         newton_failed_from = r.residual_ratio;
+        if (newton == Newton::improved) {
+          acceleration = StaggerAcceleration();
+          continue;
+        }
       }
       acceleration.apply(frozen, state);
     }

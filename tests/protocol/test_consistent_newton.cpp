@@ -55,6 +55,11 @@ struct Lattice {
     PotentialData d{&box, &bed.R0, &st.R, &st.P, nullptr, nullptr, nullptr, floor()};
     return evaluate_potential(d, bed.x).residual_ratio;
   }
+  // That residual ratio from the run's last state, left as it is.
+  double start_residual() const {
+    ParticleState st = state;
+    return consistent_residual(st);
+  }
 };
 
 }  // namespace
@@ -64,8 +69,7 @@ TEST_CASE("consistent Newton converges fast from a lagged state to a fixed point
   // One pass per increment (lagged): loaded and impinged, its state not yet consistent.
   Lattice lagged(0.6, Stagger::Lagged, 0.0);
   const std::vector<double> committed = lagged.state.Vpl;  // of the last increment
-  ParticleState start = lagged.state;
-  const double r0 = lagged.consistent_residual(start);
+  const double r0 = lagged.start_residual();
   // One pass per increment leaves the consistent forces far from balance: Newton has work.
   CHECK(r0 > 1e-2);
 
@@ -122,8 +126,7 @@ TEST_CASE("a consistent Newton solve stopped short returns its best point once t
           "[protocol][consistent_newton]") {
   Lattice lagged(0.6, Stagger::Lagged, 0.0);
   const std::vector<double> committed = lagged.state.Vpl;
-  ParticleState start = lagged.state;
-  const double r0 = lagged.consistent_residual(start);
+  const double r0 = lagged.start_residual();
   REQUIRE(r0 > 1e-2);
   const std::vector<Vec3> x0 = lagged.bed.x;
 
@@ -153,8 +156,7 @@ TEST_CASE("the consistent relaxation reaches Newton's fixed point from a lagged 
           "[protocol][consistent_newton]") {
   Lattice lagged(0.6, Stagger::Lagged, 0.0);
   const std::vector<double> committed = lagged.state.Vpl;
-  ParticleState start = lagged.state;
-  const double r0 = lagged.consistent_residual(start);
+  const double r0 = lagged.start_residual();
   CHECK(r0 > 1e-2);  // as above: work to do
 
   Bed newton_bed = lagged.bed;
