@@ -119,3 +119,47 @@ TEST_CASE("a polygon vertex exactly on the circle is no special case", "[geometr
   const auto r3 = disc_polygon(rho, 0.5, square(half * (1 - 1e-13)));
   CHECK(r3.area == Approx(2.0).epsilon(1e-11));
 }
+
+TEST_CASE("the arcs' angle, from one arc of nearly a full turn to four tiny ones",
+          "[geometry][disc_polygon]") {
+  // arc_angle is the angle the region's boundary runs along the circle (∂A_free/∂R of the R
+  // solve); area and solid angle hold it as the sectors' share. Closed forms; 1e-12 covers
+  // the rounding of a few dozen operations on O(1) values.
+  constexpr double kRounding = 1e-12;
+  const double rho = 1.0, h = 0.3, R = std::sqrt(rho * rho + h * h);
+  SECTION("a half-plane that cuts off a sliver: one arc of 2π − 2 acos(a/ρ)") {
+    for (const double a : {0.4, 0.999999, -0.7}) {
+      const std::vector<Vec2> poly = {{-5, -5}, {a, -5}, {a, 5}, {-5, 5}};
+      const auto r = disc_polygon(rho, h, poly);
+      const double half = std::acos(a / rho);
+      CHECK(r.arc_angle == Approx(2.0 * M_PI - 2.0 * half).epsilon(kRounding));
+      CHECK(r.area == Approx(rho * rho * (M_PI - half) + a * std::sqrt(rho * rho - a * a))
+                          .epsilon(kRounding));
+    }
+  }
+  SECTION("a square whose corners stick out: four arcs of π/2 − 2 acos(w/ρ)") {
+    for (const double w : {0.8, 0.7072, 0.999}) {
+      const auto r = disc_polygon(rho, h, square(w));
+      const double corner = std::acos(w / rho);
+      CHECK(r.arc_angle == Approx(2.0 * M_PI - 8.0 * corner).epsilon(kRounding));
+      const double area = rho * rho * (M_PI - 4.0 * corner) + 4.0 * w * std::sqrt(rho * rho - w * w);
+      CHECK(r.area == Approx(area).epsilon(kRounding));
+      // The solid angle: each arc's sector gives θ(1 − h/R), the rest the quadrature's.
+      const auto q = quadrature(rho, h, square(w));
+      CHECK(r.solid_angle == Approx(q.solid_angle).epsilon(5e-4));
+      CHECK(r.solid_angle > r.arc_angle * (1.0 - h / R));
+    }
+  }
+  SECTION("a square just past its circumscribed size: four arcs of 2ε, not full turns") {
+    for (const double eps : {1e-8, 1e-12}) {
+      const double w = rho / std::sqrt(2.0) * (1.0 + eps);
+      const auto r = disc_polygon(rho, h, square(w));
+      CHECK(r.arc_angle >= 0.0);
+      CHECK(r.arc_angle == Approx(2.0 * M_PI - 8.0 * std::acos(w / rho)).margin(1e-14));
+      CHECK(r.arc_angle < 10.0 * eps);
+      const double corner = std::acos(w / rho);
+      CHECK(r.area == Approx(rho * rho * (M_PI - 4.0 * corner) +
+                             4.0 * w * std::sqrt(rho * rho - w * w)).epsilon(kRounding));
+    }
+  }
+}
