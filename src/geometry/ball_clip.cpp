@@ -144,6 +144,7 @@ ClippedBall BallClipper::exact(double R) {
   if (!polygons_made_) make_polygons();
   ClippedBall out;
   out.impinged = true;
+  out.faces.reserve(cut_.size());
   double sum_solid = 0.0, sum_h_arc = 0.0;
   bool centre_inside = true;
   for (std::size_t f = 0; f < cut_.size(); ++f) {
