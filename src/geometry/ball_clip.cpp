@@ -20,13 +20,6 @@ bool caps_meet(const ClipPlane& f, const ClipPlane& g, double R) {
   return f.n.dot(g.n) > cf * cg - sf * sg;
 }
 
-// An orthonormal basis (e1, e2) of the plane with e1 × e2 = n.
-void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2) {
-  const Vec3 a = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-  e1 = (a - a.dot(n) * n).normalized();
-  e2 = n.cross(e1);
-}
-
 double ball_volume(double R) { return 4.0 * M_PI * R * R * R / 3.0; }
 
 ClippedBall closed_form(double R, const std::vector<const ClipPlane*>& cut) {
@@ -105,30 +98,69 @@ void face_polygon(std::size_t f, const std::vector<const ClipPlane*>& cut, doubl
 
 }  // namespace
 
-BallClipper::BallClipper(const std::vector<ClipPlane>& planes, double reach) : reach_(reach) {
-  cut_.reserve(planes.size());
+void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2) {
+  const Vec3 a = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  e1 = (a - a.dot(n) * n).normalized();
+  e2 = n.cross(e1);
+}
+
+FacePolygons face_polygons(const ConvexPolyhedron& cell, const std::vector<ClipPlane>& planes) {
+  FacePolygons out;
+  out.start.reserve(planes.size() + 1);
+  out.points.reserve(cell.loops().size());
+  out.start.push_back(0);
   for (const ClipPlane& p : planes) {
+    const auto& faces = cell.faces();
+    const auto f = std::find_if(faces.begin(), faces.end(),
+                                [&p](const PolyFace& face) { return face.id == p.id; });
+    if (f != faces.end()) {
+      Vec3 e1, e2;
+      plane_basis(p.n, e1, e2);
+      for (int k = 0; k < f->size; ++k) {
+        const Vec3& y = cell.vertex(*f, k);
+        out.points.emplace_back(y.dot(e1), y.dot(e2));
+      }
+    }
+    out.start.push_back(static_cast<int>(out.points.size()));
+  }
+  return out;
+}
+
+BallClipper::BallClipper(const std::vector<ClipPlane>& planes, double reach,
+                         const FacePolygons* faces)
+    : reach_(reach), faces_(faces) {
+  assert(!faces || faces->start.size() == planes.size() + 1);
+  cut_.reserve(planes.size());
+  index_.reserve(planes.size());
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    const ClipPlane& p = planes[k];
     lowest_h_ = std::min(lowest_h_, p.h);
-    if (p.h < reach) cut_.push_back(&p);
+    if (p.h < reach) {
+      cut_.push_back(&p);
+      index_.push_back(static_cast<int>(k));
+    }
   }
 }
 
-// The polygons of every plane of cut_ that meets the ball of radius reach, made once.
+// The bases of the planes of cut_, and, without the cell's faces, the polygons of every plane
+// of cut_ that meets the ball of radius reach, made once.
 void BallClipper::make_polygons() {
   polygons_made_ = true;
   const std::size_t n = cut_.size();
   bases_.resize(n);
-  polygons_.resize(n);
-  std::vector<Vec2> scratch;
+  for (std::size_t f = 0; f < n; ++f) plane_basis(cut_[f]->n, bases_[f].first, bases_[f].second);
+  if (faces_) return;
+  polygons_.start.assign(1, 0);
+  std::vector<Vec2> loop, scratch;
   std::vector<double> d;
   for (std::size_t f = 0; f < n; ++f) {
-    const ClipPlane& p = *cut_[f];
-    plane_basis(p.n, bases_[f].first, bases_[f].second);
-    const double rho2 = reach_ * reach_ - p.h * p.h;
+    const double rho2 = reach_ * reach_ - cut_[f]->h * cut_[f]->h;
     if (rho2 > 0.0) {
-      face_polygon(f, cut_, reach_, std::sqrt(rho2), bases_[f].first, bases_[f].second,
-                   polygons_[f], scratch, d);
+      face_polygon(f, cut_, reach_, std::sqrt(rho2), bases_[f].first, bases_[f].second, loop,
+                   scratch, d);
+      polygons_.points.insert(polygons_.points.end(), loop.begin(), loop.end());
     }
+    polygons_.start.push_back(static_cast<int>(polygons_.points.size()));
   }
 }
 
@@ -155,10 +187,13 @@ ClippedBall BallClipper::exact(double R) {
     const double rho = std::sqrt(rho2);
     const Vec3& e1 = bases_[f].first;
     const Vec3& e2 = bases_[f].second;
-    const std::vector<Vec2>& loop = polygons_[f];
-    if (loop.size() < 3) continue;
+    const FacePolygons& polygons = faces_ ? *faces_ : polygons_;
+    const int k = faces_ ? index_[f] : static_cast<int>(f);
+    const int size = polygons.start[k + 1] - polygons.start[k];
+    if (size < 3) continue;
     // The solid angle of Γ_f seen from −h is minus that seen from h (a mirror image).
-    const DiscPolygonResult dp = disc_polygon(rho, std::max(std::abs(p.h), kOnPlane * R), loop);
+    const DiscPolygonResult dp = disc_polygon(rho, std::max(std::abs(p.h), kOnPlane * R),
+                                              polygons.points.data() + polygons.start[k], size);
     if (dp.area <= 0.0) continue;
     const double solid_angle = p.h < 0.0 ? -dp.solid_angle : dp.solid_angle;
     // The cone over Γ_f, removed from the ball's sector of the same solid angle.

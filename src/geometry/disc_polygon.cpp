@@ -93,9 +93,8 @@ Crossing circle_crossing(const Vec2& a, const Vec2& b, double rho) {
 
 }  // namespace
 
-DiscPolygonResult disc_polygon(double rho, double h, const std::vector<Vec2>& polygon) {
+DiscPolygonResult disc_polygon(double rho, double h, const Vec2* polygon, int n) {
   DiscPolygonResult out;
-  const int n = static_cast<int>(polygon.size());
   if (n < 3 || rho <= 0.0) return out;
   const double rho2 = rho * rho;
   // A vertex within rounding of the circle counts as inside, so a polygon inscribed in the

@@ -48,13 +48,18 @@ double volume_feedback(const ClippedBall& ball, double R, double Vt) {
 
 // What the state of one particle needs of its cell: V, the planes that clip its ball, and the
 // circumradius (the upper end of the R bracket). A particle that skipped its cell has its R
-// already (solved in the skip test).
+// already (solved in the skip test). A local cell hands on its faces as the polygons of the
+// R solve's clips (face_polygons of `planes`), so that they are not made again from the planes
+// (session 16: those polygons were 16 % of a consistent evaluation at the demo's wall); a
+// cell from the tessellation has none (empty `faces.start`).
 struct CellInput {
   double V = 0.0;
   double circumradius = 0.0;
   std::vector<ClipPlane> planes;
   bool skipped = false;
   BallRadius radius;
+  FacePolygons faces{};
+  const FacePolygons* polygons() const { return faces.start.empty() ? nullptr : &faces; }
 };
 
 // The planes of C_i for the R solve, picked from the `planes` it was clipped or rebuilt from
@@ -242,8 +247,10 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
       std::vector<ClipPlane> planes;
       const ConvexPolyhedron cell = local_cell(i, bed, *grid, R0_max, kCellSeedMargin * seed,
                                                container, topology, planes, rebuilt[i]);
-      cells[i] = CellInput{cell.volume(), cell.max_vertex_distance(), face_planes(cell, planes),
-                           false, {}};
+      std::vector<ClipPlane> own = face_planes(cell, planes);
+      FacePolygons faces = face_polygons(cell, own);
+      cells[i] = CellInput{cell.volume(), cell.max_vertex_distance(), std::move(own), false, {},
+                           std::move(faces)};
       // The faces' areas and centroids only for the linearisation.
       if (cache)
         cache->references[i] =
@@ -287,7 +294,8 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     const std::vector<ClipPlane>& planes = cell.planes;
     BallRadius radius = cell.skipped
                             ? cell.radius
-                            : solve_ball_radius(planes, V, cell.circumradius, Vt, state.R[i]);
+                            : solve_ball_radius(planes, V, cell.circumradius, Vt, state.R[i],
+                                                cell.polygons());
     change[i] = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
     const ClippedBall& ball = radius.ball;  // within 1e-14 R of radius.R (the solve's last clip)
     const double free_area = radius.filled ? 0.0 : ball.free_area;
@@ -303,7 +311,9 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     state.circumradius[i] = cell.circumradius;
     if (options.shapes) {
       // A filled particle is its cell: the ball at the circumradius, which every plane cuts.
-      (*options.shapes)[i] = radius.filled ? clip_ball(radius.R, planes) : std::move(radius.ball);
+      (*options.shapes)[i] = radius.filled
+                                 ? BallClipper(planes, radius.R, cell.polygons()).clip(radius.R)
+                                 : std::move(radius.ball);
     }
   }
   for (int i = 0; i < count; ++i) {

@@ -7,6 +7,7 @@
 
 #include "ets/geometry/disc_polygon.h"
 #include "ets/geometry/plane.h"
+#include "ets/geometry/polyhedron.h"
 
 namespace ets {
 
@@ -45,16 +46,35 @@ struct ClippedBall {
 /// cost.
 ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes, bool closed_form_caps = true);
 
+/// Polygons in the planes of a list of ClipPlanes, one loop per plane (possibly empty), each in
+/// its plane's coordinates y = h n + u e1 + v e2 of plane_basis(n), counter-clockwise about n.
+struct FacePolygons {
+  std::vector<Vec2> points;  ///< the loops one after the other
+  std::vector<int> start;    ///< loop k is points[start[k] .. start[k + 1]); size planes + 1
+};
+
+/// An orthonormal basis (e1, e2) of the plane with normal n, e1 × e2 = n.
+void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2);
+
+/// The faces of a cell (relative to its centre, as cell_polyhedron makes it) as FacePolygons of
+/// `planes`: the loop of the face each plane made, empty for a plane without a face. Disc ∩
+/// face polygon is the face Γ_f of the ball at any radius, so a BallClipper given these needs
+/// no polygons of its own.
+FacePolygons face_polygons(const ConvexPolyhedron& cell, const std::vector<ClipPlane>& planes);
+
 /// clip_ball for one set of planes at any radius up to `reach`: the R solve clips one cell's
 /// ball at several radii. The face polygons of the exact path do not depend on R (ball_clip.cpp)
-/// and are made once, at `reach`, on the first clip that needs them; each clip then only
-/// intersects them with its discs. `planes` must outlive the clipper.
+/// and are made once, at `reach`, on the first clip that needs them, or taken from the cell
+/// (`faces`, face_polygons of these planes); each clip then only intersects them with its
+/// discs. `planes` (and `faces`) must outlive the clipper.
 class BallClipper {
  public:
-  BallClipper(const std::vector<ClipPlane>& planes, double reach);
+  BallClipper(const std::vector<ClipPlane>& planes, double reach,
+              const FacePolygons* faces = nullptr);
   double reach() const { return reach_; }
   /// clip_ball(R, planes, closed_form_caps) for R <= reach: the same shape, with the rounding
-  /// of polygons made at reach (the lines kept and the square around each disc).
+  /// of polygons made at reach (the lines kept and the square around each disc) or of the
+  /// cell's faces.
   ClippedBall clip(double R, bool closed_form_caps = true);
 
  private:
@@ -64,9 +84,11 @@ class BallClipper {
   double reach_;
   double lowest_h_ = std::numeric_limits<double>::infinity();
   std::vector<const ClipPlane*> cut_;  // the planes with h < reach, in their order
+  std::vector<int> index_;             // the index in `planes` of each plane of cut_
+  const FacePolygons* faces_;          // the cell's, or null
   bool polygons_made_ = false;
   std::vector<std::pair<Vec3, Vec3>> bases_;  // (e1, e2) of each plane of cut_
-  std::vector<std::vector<Vec2>> polygons_;   // the face polygon of each plane of cut_
+  FacePolygons polygons_;                     // made here: one loop per plane of cut_
 };
 
 /// Volume of one spherical cap of height R − h: π(R − h)²(2R + h)/3.
