@@ -108,20 +108,55 @@ FacePolygons face_polygons(const ConvexPolyhedron& cell, const std::vector<ClipP
   FacePolygons out;
   out.start.reserve(planes.size() + 1);
   out.points.reserve(cell.loops().size());
+  out.bases.assign(planes.size(), {Vec3::Zero(), Vec3::Zero()});
   out.start.push_back(0);
-  for (const ClipPlane& p : planes) {
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    const ClipPlane& p = planes[k];
     const auto& faces = cell.faces();
     const auto f = std::find_if(faces.begin(), faces.end(),
                                 [&p](const PolyFace& face) { return face.id == p.id; });
     if (f != faces.end()) {
-      Vec3 e1, e2;
+      Vec3& e1 = out.bases[k].first;
+      Vec3& e2 = out.bases[k].second;
       plane_basis(p.n, e1, e2);
-      for (int k = 0; k < f->size; ++k) {
-        const Vec3& y = cell.vertex(*f, k);
+      for (int v = 0; v < f->size; ++v) {
+        const Vec3& y = cell.vertex(*f, v);
         out.points.emplace_back(y.dot(e1), y.dot(e2));
       }
     }
     out.start.push_back(static_cast<int>(out.points.size()));
+  }
+  return out;
+}
+
+ClippedBall filled_shape(double R, double volume, const std::vector<ClipPlane>& planes,
+                         const FacePolygons& faces) {
+  assert(faces.start.size() == planes.size() + 1);
+  ClippedBall out;
+  out.impinged = true;
+  out.volume = volume;
+  out.removed_volume = ball_volume(R) - volume;
+  out.faces.reserve(planes.size());
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    const int first = faces.start[k], n = faces.start[k + 1] - first;
+    if (n < 3) continue;
+    // The polygon's area and first moment by Green's theorem (disc_polygon's segments).
+    double twice = 0.0;
+    Vec2 moment = Vec2::Zero();
+    for (int v = 0; v < n; ++v) {
+      const Vec2& a = faces.points[first + v];
+      const Vec2& b = faces.points[first + (v + 1) % n];
+      const double c = a.x() * b.y() - a.y() * b.x();
+      twice += c;
+      moment += (a + b) * c;
+    }
+    if (!(twice > 0.0)) continue;
+    const double area = 0.5 * twice;
+    const Vec2 centroid = moment / (3.0 * twice);
+    const ClipPlane& p = planes[k];
+    out.faces.push_back({p.id, p.n, p.h, area,
+                         p.h * p.n + centroid.x() * faces.bases[k].first +
+                             centroid.y() * faces.bases[k].second});
   }
   return out;
 }
@@ -147,9 +182,9 @@ BallClipper::BallClipper(const std::vector<ClipPlane>& planes, double reach,
 void BallClipper::make_polygons() {
   polygons_made_ = true;
   const std::size_t n = cut_.size();
+  if (faces_) return;  // the cell's loops, in the cell's bases
   bases_.resize(n);
   for (std::size_t f = 0; f < n; ++f) plane_basis(cut_[f]->n, bases_[f].first, bases_[f].second);
-  if (faces_) return;
   polygons_.start.assign(1, 0);
   std::vector<Vec2> loop, scratch;
   std::vector<double> d;
@@ -185,10 +220,11 @@ ClippedBall BallClipper::exact(double R) {
     const double rho2 = R * R - p.h * p.h;
     if (rho2 <= 0.0) continue;
     const double rho = std::sqrt(rho2);
-    const Vec3& e1 = bases_[f].first;
-    const Vec3& e2 = bases_[f].second;
     const FacePolygons& polygons = faces_ ? *faces_ : polygons_;
     const int k = faces_ ? index_[f] : static_cast<int>(f);
+    const std::pair<Vec3, Vec3>& basis = faces_ ? faces_->bases[k] : bases_[f];
+    const Vec3& e1 = basis.first;
+    const Vec3& e2 = basis.second;
     const int size = polygons.start[k + 1] - polygons.start[k];
     if (size < 3) continue;
     // The solid angle of Γ_f seen from −h is minus that seen from h (a mirror image).

@@ -311,9 +311,10 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     state.circumradius[i] = cell.circumradius;
     if (options.shapes) {
       // A filled particle is its cell: the ball at the circumradius, which every plane cuts.
-      (*options.shapes)[i] = radius.filled
-                                 ? BallClipper(planes, radius.R, cell.polygons()).clip(radius.R)
-                                 : std::move(radius.ball);
+      ClippedBall& shape = (*options.shapes)[i];
+      if (!radius.filled) shape = std::move(radius.ball);
+      else if (cell.polygons()) shape = filled_shape(radius.R, V, planes, cell.faces);
+      else shape = clip_ball(radius.R, planes);
     }
   }
   for (int i = 0; i < count; ++i) {

@@ -340,7 +340,7 @@ TEST_CASE("a clipper made for a larger radius gives clip_ball's shape at each ra
   CHECK(BallClipper(planes, 1.0).clip(1.0).volume == clip_ball(1.0, planes).volume);
 }
 
-TEST_CASE("a clipper given the cell's faces gives clip_ball's shape at each radius",
+TEST_CASE("a clipper given the cell's faces, and the filled shape, give clip_ball's shapes",
           "[geometry][ball_clip]") {
   // The local cells' R solve: the face polygons are the cell's own faces (face_polygons),
   // projected into each plane's basis, instead of squares clipped by the other planes. Disc ∩
@@ -387,8 +387,25 @@ TEST_CASE("a clipper given the cell's faces gives clip_ball's shape at each radi
                   .norm() <= kSameShape * R * R * R);
       }
     }
-    // At the circumradius the ball covers the cell: its volume is the cell's.
-    CHECK(clipper.clip(Rc).volume == Approx(cell.volume()).epsilon(kSameShape));
+    // At the circumradius the ball covers the cell: its volume is the cell's, and the filled
+    // shape (the cell's faces, no discs) is the exact path's.
+    const ClippedBall at = clip_ball(Rc, planes);
+    CHECK(at.volume == Approx(cell.volume()).epsilon(kSameShape));
+    const ClippedBall filled = filled_shape(Rc, cell.volume(), planes, faces);
+    CHECK(filled.volume == cell.volume());
+    CHECK(filled.removed_volume == Approx(at.removed_volume).epsilon(kSameShape));
+    CHECK(filled.free_area == 0.0);
+    CHECK(at.free_area == Approx(0.0).margin(kSameShape * Rc * Rc));
+    CHECK(filled.free_area_slope == 0.0);
+    CHECK(at.free_area_slope == Approx(0.0).margin(kSameShape * Rc));
+    REQUIRE(filled.faces.size() == at.faces.size());
+    for (std::size_t f = 0; f < at.faces.size(); ++f) {
+      CHECK(filled.faces[f].id == at.faces[f].id);
+      CHECK(filled.faces[f].h == at.faces[f].h);
+      CHECK(filled.faces[f].area == Approx(at.faces[f].area).margin(kSameShape * Rc * Rc));
+      CHECK((filled.faces[f].area * filled.faces[f].centroid - at.faces[f].area * at.faces[f].centroid)
+                .norm() <= kSameShape * Rc * Rc * Rc);
+    }
   }
   CHECK(closed > 150);
   CHECK(exact > 500);   // most balls take the exact path, where the polygons matter

@@ -51,6 +51,7 @@ ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes, bool close
 struct FacePolygons {
   std::vector<Vec2> points;  ///< the loops one after the other
   std::vector<int> start;    ///< loop k is points[start[k] .. start[k + 1]); size planes + 1
+  std::vector<std::pair<Vec3, Vec3>> bases;  ///< (e1, e2) of each plane with a loop, else zero
 };
 
 /// An orthonormal basis (e1, e2) of the plane with normal n, e1 × e2 = n.
@@ -61,6 +62,13 @@ void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2);
 /// face polygon is the face Γ_f of the ball at any radius, so a BallClipper given these needs
 /// no polygons of its own.
 FacePolygons face_polygons(const ConvexPolyhedron& cell, const std::vector<ClipPlane>& planes);
+
+/// The shape of a ball that fills its cell (R its circumradius, `volume` the cell's): Ω = C,
+/// whose faces are the cell's own, `faces` (face_polygons of `planes`), with no free sphere
+/// left (A_free = 0). The exact path's shape at R to roundoff, without its discs and solid
+/// angles.
+ClippedBall filled_shape(double R, double volume, const std::vector<ClipPlane>& planes,
+                         const FacePolygons& faces);
 
 /// clip_ball for one set of planes at any radius up to `reach`: the R solve clips one cell's
 /// ball at several radii. The face polygons of the exact path do not depend on R (ball_clip.cpp)
