@@ -1,6 +1,7 @@
 #include "ets/geometry/ball_clip.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <vector>
@@ -13,11 +14,9 @@ namespace {
 // Two caps meet when the angle between their normals is below the sum of their half-angles:
 // acos(n_f·n_g) < acos(h_f/R) + acos(h_g/R). Compared through cosines to avoid acos:
 // cos(a + b) = cos a cos b − sin a sin b, and acos is decreasing.
-bool caps_meet(const ClipPlane& f, const ClipPlane& g, double R) {
-  const double cf = f.h / R, cg = g.h / R;
-  const double sf = std::sqrt(std::max(0.0, 1.0 - cf * cf));
-  const double sg = std::sqrt(std::max(0.0, 1.0 - cg * cg));
-  return f.n.dot(g.n) > cf * cg - sf * sg;
+// cf = h_f/R and sf = sqrt(1 − cf²) are the cosine and sine of f's half-angle.
+bool caps_meet(const Vec3& nf, double cf, double sf, const Vec3& ng, double cg, double sg) {
+  return nf.dot(ng) > cf * cg - sf * sg;
 }
 
 double ball_volume(double R) { return 4.0 * M_PI * R * R * R / 3.0; }
@@ -166,13 +165,13 @@ BallClipper::BallClipper(const std::vector<ClipPlane>& planes, double reach,
     : reach_(reach), faces_(faces) {
   assert(!faces || faces->start.size() == planes.size() + 1);
   cut_.reserve(planes.size());
-  index_.reserve(planes.size());
+  if (faces) index_.reserve(planes.size());
   for (std::size_t k = 0; k < planes.size(); ++k) {
     const ClipPlane& p = planes[k];
     lowest_h_ = std::min(lowest_h_, p.h);
     if (p.h < reach) {
       cut_.push_back(&p);
-      index_.push_back(static_cast<int>(k));
+      if (faces) index_.push_back(static_cast<int>(k));
     }
   }
 }
@@ -253,15 +252,36 @@ ClippedBall BallClipper::clip(double R, bool closed_form_caps) {
     none.removed_volume = ball_volume(R);
     return none;
   }
-  std::vector<const ClipPlane*> cut;
-  cut.reserve(cut_.size());
-  for (const ClipPlane* p : cut_)
-    if (p->h < R) cut.push_back(p);
+  // The planes that cut this ball: all of cut_ when R is the reach (clip_ball), else those
+  // with h < R.
+  std::vector<const ClipPlane*> below;
+  const bool all_cut = std::all_of(cut_.begin(), cut_.end(), [R](const ClipPlane* p) { return p->h < R; });
+  if (!all_cut) {
+    below.reserve(cut_.size());
+    for (const ClipPlane* p : cut_)
+      if (p->h < R) below.push_back(p);
+  }
+  const std::vector<const ClipPlane*>& cut = all_cut ? cut_ : below;
   if (cut.empty()) return closed_form(R, cut);
   if (!closed_form_caps) return exact(R);
+  // The angle test of every pair, with each cap's cosine and sine made once.
+  constexpr std::size_t kOnStack = 32;
+  std::array<double, 2 * kOnStack> stack;
+  std::vector<double> heap;
+  double* cs = stack.data();
+  if (cut.size() > kOnStack) {
+    heap.resize(2 * cut.size());
+    cs = heap.data();
+  }
+  for (std::size_t a = 0; a < cut.size(); ++a) {
+    const double c = cut[a]->h / R;
+    cs[2 * a] = c;
+    cs[2 * a + 1] = std::sqrt(std::max(0.0, 1.0 - c * c));
+  }
   for (std::size_t a = 0; a < cut.size(); ++a)
     for (std::size_t b = a + 1; b < cut.size(); ++b)
-      if (caps_meet(*cut[a], *cut[b], R)) return exact(R);
+      if (caps_meet(cut[a]->n, cs[2 * a], cs[2 * a + 1], cut[b]->n, cs[2 * b], cs[2 * b + 1]))
+        return exact(R);
   return closed_form(R, cut);
 }
 
