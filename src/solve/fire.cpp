@@ -5,9 +5,6 @@
 //    = dt·v always holds and the half-step correction stays exact.
 // The forces at the corrected point are not re-evaluated: as in the paper, the next step uses
 // the forces of the last evaluation, so every step costs exactly one evaluation.
-// A trial point where the objective is not finite (ETS: a centre beyond a wall) is not taken:
-// FIRE stays at the last point, stops (v = 0, dt cut, α reset) and tries a step at most half as
-// long, up to kMaxNonFiniteTrials times in a row, as a line search backs off.
 #include "ets/solve/fire.h"
 
 #include <algorithm>
@@ -25,10 +22,6 @@ using detail::str;
 void require(bool ok, const char* name, double value, const std::string& valid) {
   detail::require_option(ok, "fire", name, value, valid);
 }
-
-// Consecutive non-finite trials before the run ends NonFinite: each is at most half as long as
-// the one before, so the last moves 2^-30 (1e-9) of the first: the point itself is at the edge.
-constexpr int kMaxNonFiniteTrials = 30;
 
 bool finite(const Evaluation& e, const Eigen::VectorXd& gradient) {
   return std::isfinite(e.energy) && std::isfinite(e.residual_ratio) && gradient.allFinite();
@@ -90,13 +83,9 @@ MinimizerSummary FireMinimizer::minimize_to(Objective& objective, Eigen::VectorX
   double alpha = o.alpha0;
   int downhill = 0;
   int uphill = 0;
-  int non_finite = 0;           // consecutive non-finite trials
-  double step_cap = o.max_step;  // the displacement limit of the next step
 
   for (int i = 1; i <= o.max_iterations; ++i) {
-    if (non_finite > 0) {  // backing off: from x, at rest
-      trial = x;
-    } else if (force.dot(velocity) > 0.0) {
+    if (force.dot(velocity) > 0.0) {
       ++downhill;
       uphill = 0;
       if (downhill > o.n_delay) {
@@ -127,30 +116,18 @@ MinimizerSummary FireMinimizer::minimize_to(Objective& objective, Eigen::VectorX
       velocity = (1.0 - alpha) * velocity + (alpha * velocity.norm() / force_norm) * force;
     }
     const double largest_step = dt * velocity.lpNorm<Eigen::Infinity>();
-    if (largest_step > step_cap) velocity *= step_cap / largest_step;
+    if (largest_step > o.max_step) velocity *= o.max_step / largest_step;
     trial += dt * velocity;
 
     const Evaluation e = objective.evaluate(trial, trial_gradient);
     ++summary.evaluations;
     summary.iterations = i;
     if (!finite(e, trial_gradient)) {
-      const double moved = (trial - x).lpNorm<Eigen::Infinity>();
-      if (++non_finite >= kMaxNonFiniteTrials) {
-        summary.termination = Termination::NonFinite;
-        summary.message = "non-finite energy or gradient at step " + str(i) + " after " +
-                          str(non_finite) + " trials in a row (the last moving " + str(moved) +
-                          "); returning the last finite point";
-        return summary;
-      }
-      step_cap = 0.5 * moved;
-      velocity.setZero();
-      dt = std::max(dt * o.f_dec, o.dt_min);
-      alpha = o.alpha0;
-      downhill = 0;
-      continue;
+      summary.termination = Termination::NonFinite;
+      summary.message = "non-finite energy or gradient at step " + str(i) +
+                        "; returning the previous point";
+      return summary;
     }
-    non_finite = 0;
-    step_cap = o.max_step;
     x.swap(trial);
     gradient.swap(trial_gradient);
     force = -gradient;

@@ -122,7 +122,7 @@ TEST_CASE("FIRE reports NonFinite for NaN and returns the last finite point", "[
     CHECK(x == Eigen::VectorXd::Ones(5));
     CHECK(s.evaluations == 1);
   }
-  SECTION("NaN everywhere after ten finite evaluations") {
+  SECTION("NaN after ten finite evaluations") {
     ets::test::NanAfter f(5, 10);
     Eigen::VectorXd x = Eigen::VectorXd::Ones(5);
     const auto s = FireMinimizer(tight()).minimize(f, x);
@@ -131,24 +131,8 @@ TEST_CASE("FIRE reports NonFinite for NaN and returns the last finite point", "[
     CHECK(x.allFinite());
     CHECK(std::isfinite(s.energy));
     CHECK(s.energy == Approx(0.5 * x.squaredNorm()));
-    // The ten finite evaluations, then the 30 back-offs of fire.cpp, each from the last finite
-    // point with half the step.
-    CHECK(s.evaluations == 10 + 30);
-    CHECK_THAT(s.message, Contains("30 trials in a row"));
+    CHECK(s.evaluations <= 11);
   }
-}
-
-TEST_CASE("FIRE backs off from trial points where the objective is NaN", "[fire]") {
-  // Started at 3 with stiffnesses up to 100, the capped steps of the dynamics overshoot past
-  // x = 0, where the objective is NaN; FIRE stays at the last point, stops and steps shorter.
-  ets::test::NanOutside f(10, 0.5);
-  Eigen::VectorXd x = Eigen::VectorXd::Constant(10, 3.0);
-  FireOptions o = tight();
-  o.max_step = 1.0;
-  o.dt_initial = o.dt_max;  // overshoots at once
-  const auto s = FireMinimizer(o).minimize(f, x);
-  REQUIRE(s.termination == Termination::Converged);
-  CHECK((x.array() - f.centre()).abs().maxCoeff() < 1e-7);
 }
 
 TEST_CASE("FIRE returns at once when the start point is converged", "[fire]") {

@@ -61,9 +61,7 @@ struct FireOptions {
 
 /// Returns the last point at which the objective was evaluated and finite: the converged point
 /// on Converged; the current state of the dynamics on MaxIterations or Stalled (uphill limit);
-/// the last finite point on NonFinite. A non-finite trial point is backed off from (v = 0, dt
-/// cut, the next step at most half as long); NonFinite ends the run only at the start point
-/// or after 30 such trials in a row. iterations = integration steps; evaluations =
+/// the point before the bad one on NonFinite. iterations = integration steps; evaluations =
 /// iterations + 1 (the start point). Exceptions thrown by the Objective propagate unchanged.
 class FireMinimizer : public Minimizer {
  public:
