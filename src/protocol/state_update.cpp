@@ -48,18 +48,17 @@ double volume_feedback(const ClippedBall& ball, double R, double Vt) {
 
 // What the state of one particle needs of its cell: V, the planes that clip its ball, and the
 // circumradius (the upper end of the R bracket). A particle that skipped its cell has its R
-// already (solved in the skip test). A local cell hands on its faces as the polygons of the
-// R solve's clips (face_polygons of `planes`), so that they are not made again from the planes
-// (session 16: those polygons were 16 % of a consistent evaluation at the demo's wall); a
-// cell from the tessellation has none (empty `faces.start`).
+// already (solved in the skip test). A local cell is kept whole: its faces become the polygons
+// of the R solve's clips (face_polygons of `planes`, made in the R stage), so that they are
+// not made again from the planes (session 16: those were 16 % of a consistent evaluation at
+// the demo's wall); a cell from the tessellation is not kept (`cell` empty).
 struct CellInput {
   double V = 0.0;
   double circumradius = 0.0;
   std::vector<ClipPlane> planes;
   bool skipped = false;
   BallRadius radius;
-  FacePolygons faces{};
-  const FacePolygons* polygons() const { return faces.start.empty() ? nullptr : &faces; }
+  ConvexPolyhedron cell{};
 };
 
 // The planes of C_i for the R solve, picked from the `planes` it was clipped or rebuilt from
@@ -245,16 +244,15 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
       const double seed = seeded ? state.circumradius[i] : cache->references[i].cell.circumradius;
       CellTopology* topology = topologies ? &(*topologies)[i] : nullptr;
       std::vector<ClipPlane> planes;
-      const ConvexPolyhedron cell = local_cell(i, bed, *grid, R0_max, kCellSeedMargin * seed,
-                                               container, topology, planes, rebuilt[i]);
-      std::vector<ClipPlane> own = face_planes(cell, planes);
-      FacePolygons faces = face_polygons(cell, own);
-      cells[i] = CellInput{cell.volume(), cell.max_vertex_distance(), std::move(own), false, {},
-                           std::move(faces)};
+      ConvexPolyhedron cell = local_cell(i, bed, *grid, R0_max, kCellSeedMargin * seed,
+                                         container, topology, planes, rebuilt[i]);
       // The faces' areas and centroids only for the linearisation.
       if (cache)
         cache->references[i] =
             volume_reference(i, bed.x, cell_geometry(cell, bed.x[i]), container);
+      const double V = cell.volume(), circumradius = cell.max_vertex_distance();
+      std::vector<ClipPlane> own = face_planes(cell, planes);
+      cells[i] = CellInput{V, circumradius, std::move(own), false, {}, std::move(cell)};
     }
   }
   for (int i = 0; i < n; ++i) {
@@ -292,10 +290,12 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     const double Vt = target_volume(material, Vpl, P);
 
     const std::vector<ClipPlane>& planes = cell.planes;
+    const FacePolygons faces = cell.cell.empty() ? FacePolygons{} : face_polygons(cell.cell, planes);
+    const FacePolygons* polygons = cell.cell.empty() ? nullptr : &faces;
     BallRadius radius = cell.skipped
                             ? cell.radius
                             : solve_ball_radius(planes, V, cell.circumradius, Vt, state.R[i],
-                                                cell.polygons());
+                                                polygons);
     change[i] = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
     const ClippedBall& ball = radius.ball;  // within 1e-14 R of radius.R (the solve's last clip)
     const double free_area = radius.filled ? 0.0 : ball.free_area;
@@ -313,7 +313,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
       // A filled particle is its cell: the ball at the circumradius, which every plane cuts.
       ClippedBall& shape = (*options.shapes)[i];
       if (!radius.filled) shape = std::move(radius.ball);
-      else if (cell.polygons()) shape = filled_shape(radius.R, V, planes, cell.faces);
+      else if (polygons) shape = filled_shape(radius.R, V, planes, faces);
       else shape = clip_ball(radius.R, planes);
     }
   }
