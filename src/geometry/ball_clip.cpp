@@ -103,15 +103,18 @@ void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2) {
   e2 = n.cross(e1);
 }
 
-FacePolygons face_polygons(const ConvexPolyhedron& cell, const std::vector<ClipPlane>& planes) {
+namespace {
+
+// face_polygons of the planes pointed to.
+FacePolygons polygons_of(const ConvexPolyhedron& cell, const std::vector<const ClipPlane*>& planes) {
   FacePolygons out;
   out.start.reserve(planes.size() + 1);
   out.points.reserve(cell.loops().size());
   out.bases.assign(planes.size(), {Vec3::Zero(), Vec3::Zero()});
   out.start.push_back(0);
+  const auto& faces = cell.faces();
   for (std::size_t k = 0; k < planes.size(); ++k) {
-    const ClipPlane& p = planes[k];
-    const auto& faces = cell.faces();
+    const ClipPlane& p = *planes[k];
     const auto f = std::find_if(faces.begin(), faces.end(),
                                 [&p](const PolyFace& face) { return face.id == p.id; });
     if (f != faces.end()) {
@@ -126,6 +129,15 @@ FacePolygons face_polygons(const ConvexPolyhedron& cell, const std::vector<ClipP
     out.start.push_back(static_cast<int>(out.points.size()));
   }
   return out;
+}
+
+}  // namespace
+
+FacePolygons face_polygons(const ConvexPolyhedron& cell, const std::vector<ClipPlane>& planes) {
+  std::vector<const ClipPlane*> all;
+  all.reserve(planes.size());
+  for (const ClipPlane& p : planes) all.push_back(&p);
+  return polygons_of(cell, all);
 }
 
 ClippedBall filled_shape(double R, double volume, const std::vector<ClipPlane>& planes,
@@ -161,37 +173,35 @@ ClippedBall filled_shape(double R, double volume, const std::vector<ClipPlane>& 
 }
 
 BallClipper::BallClipper(const std::vector<ClipPlane>& planes, double reach,
-                         const FacePolygons* faces)
-    : reach_(reach), faces_(faces) {
-  assert(!faces || faces->start.size() == planes.size() + 1);
+                         const ConvexPolyhedron* cell)
+    : reach_(reach), cell_(cell) {
   cut_.reserve(planes.size());
-  if (faces) index_.reserve(planes.size());
-  for (std::size_t k = 0; k < planes.size(); ++k) {
-    const ClipPlane& p = planes[k];
+  for (const ClipPlane& p : planes) {
     lowest_h_ = std::min(lowest_h_, p.h);
-    if (p.h < reach) {
-      cut_.push_back(&p);
-      if (faces) index_.push_back(static_cast<int>(k));
-    }
+    if (p.h < reach) cut_.push_back(&p);
   }
 }
 
-// The bases of the planes of cut_, and, without the cell's faces, the polygons of every plane
-// of cut_ that meets the ball of radius reach, made once.
+// The polygons and bases of the planes of cut_, made once: the cell's faces, or, without the
+// cell, the face polygon of every plane of cut_ that meets the ball of radius reach.
 void BallClipper::make_polygons() {
   polygons_made_ = true;
+  if (cell_) {
+    polygons_ = polygons_of(*cell_, cut_);
+    return;
+  }
   const std::size_t n = cut_.size();
-  if (faces_) return;  // the cell's loops, in the cell's bases
-  bases_.resize(n);
-  for (std::size_t f = 0; f < n; ++f) plane_basis(cut_[f]->n, bases_[f].first, bases_[f].second);
+  polygons_.bases.resize(n);
+  for (std::size_t f = 0; f < n; ++f)
+    plane_basis(cut_[f]->n, polygons_.bases[f].first, polygons_.bases[f].second);
   polygons_.start.assign(1, 0);
   std::vector<Vec2> loop, scratch;
   std::vector<double> d;
   for (std::size_t f = 0; f < n; ++f) {
     const double rho2 = reach_ * reach_ - cut_[f]->h * cut_[f]->h;
     if (rho2 > 0.0) {
-      face_polygon(f, cut_, reach_, std::sqrt(rho2), bases_[f].first, bases_[f].second, loop,
-                   scratch, d);
+      face_polygon(f, cut_, reach_, std::sqrt(rho2), polygons_.bases[f].first,
+                   polygons_.bases[f].second, loop, scratch, d);
       polygons_.points.insert(polygons_.points.end(), loop.begin(), loop.end());
     }
     polygons_.start.push_back(static_cast<int>(polygons_.points.size()));
@@ -219,16 +229,13 @@ ClippedBall BallClipper::exact(double R) {
     const double rho2 = R * R - p.h * p.h;
     if (rho2 <= 0.0) continue;
     const double rho = std::sqrt(rho2);
-    const FacePolygons& polygons = faces_ ? *faces_ : polygons_;
-    const int k = faces_ ? index_[f] : static_cast<int>(f);
-    const std::pair<Vec3, Vec3>& basis = faces_ ? faces_->bases[k] : bases_[f];
-    const Vec3& e1 = basis.first;
-    const Vec3& e2 = basis.second;
-    const int size = polygons.start[k + 1] - polygons.start[k];
+    const Vec3& e1 = polygons_.bases[f].first;
+    const Vec3& e2 = polygons_.bases[f].second;
+    const int first = polygons_.start[f], size = polygons_.start[f + 1] - first;
     if (size < 3) continue;
     // The solid angle of Γ_f seen from −h is minus that seen from h (a mirror image).
     const DiscPolygonResult dp = disc_polygon(rho, std::max(std::abs(p.h), kOnPlane * R),
-                                              polygons.points.data() + polygons.start[k], size);
+                                              polygons_.points.data() + first, size);
     if (dp.area <= 0.0) continue;
     const double solid_angle = p.h < 0.0 ? -dp.solid_angle : dp.solid_angle;
     // The cone over Γ_f, removed from the ball's sector of the same solid angle.

@@ -11,7 +11,7 @@ namespace ets {
 
 BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double cell_volume,
                              double circumradius, double Vt, double R_guess,
-                             const FacePolygons* faces) {
+                             const ConvexPolyhedron* cell) {
   assert(Vt > 0.0 && cell_volume > 0.0);
   if (Vt >= cell_volume * (1.0 - kFilledTolerance)) return {circumradius, true, 0, {}};
 
@@ -40,7 +40,7 @@ BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double c
   for (int it = 1; it <= kMaxIterations; ++it) {
     out.iterations = it;
     if (!clipper || R > clipper->reach())
-      clipper.emplace(cell_planes, faces ? hi : std::min(hi, R * (1.0 + kClipperHeadroom)), faces);
+      clipper.emplace(cell_planes, cell ? hi : std::min(hi, R * (1.0 + kClipperHeadroom)), cell);
     out.ball = clipper->clip(R);
     const ClippedBall& b = out.ball;
     const double f = b.volume - Vt;

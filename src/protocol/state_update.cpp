@@ -49,9 +49,9 @@ double volume_feedback(const ClippedBall& ball, double R, double Vt) {
 // What the state of one particle needs of its cell: V, the planes that clip its ball, and the
 // circumradius (the upper end of the R bracket). A particle that skipped its cell has its R
 // already (solved in the skip test). A local cell is kept whole: its faces become the polygons
-// of the R solve's clips (face_polygons of `planes`, made in the R stage), so that they are
-// not made again from the planes (session 16: those were 16 % of a consistent evaluation at
-// the demo's wall); a cell from the tessellation is not kept (`cell` empty).
+// of the R solve's clips where a clip needs them (the exact path), so that they are not made
+// again from the planes (session 16: those were 16 % of a consistent evaluation at the demo's
+// wall); a cell from the tessellation is not kept (`cell` empty).
 struct CellInput {
   double V = 0.0;
   double circumradius = 0.0;
@@ -290,12 +290,11 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     const double Vt = target_volume(material, Vpl, P);
 
     const std::vector<ClipPlane>& planes = cell.planes;
-    const FacePolygons faces = cell.cell.empty() ? FacePolygons{} : face_polygons(cell.cell, planes);
-    const FacePolygons* polygons = cell.cell.empty() ? nullptr : &faces;
+    const ConvexPolyhedron* polyhedron = cell.cell.empty() ? nullptr : &cell.cell;
     BallRadius radius = cell.skipped
                             ? cell.radius
                             : solve_ball_radius(planes, V, cell.circumradius, Vt, state.R[i],
-                                                polygons);
+                                                polyhedron);
     change[i] = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
     const ClippedBall& ball = radius.ball;  // within 1e-14 R of radius.R (the solve's last clip)
     const double free_area = radius.filled ? 0.0 : ball.free_area;
@@ -313,7 +312,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
       // A filled particle is its cell: the ball at the circumradius, which every plane cuts.
       ClippedBall& shape = (*options.shapes)[i];
       if (!radius.filled) shape = std::move(radius.ball);
-      else if (polygons) shape = filled_shape(radius.R, V, planes, faces);
+      else if (polyhedron) shape = filled_shape(radius.R, V, planes, face_polygons(*polyhedron, planes));
       else shape = clip_ball(radius.R, planes);
     }
   }

@@ -367,7 +367,7 @@ TEST_CASE("a clipper given the cell's faces, and the filled shape, give clip_bal
     REQUIRE(faces.start.size() == planes.size() + 1);
     for (std::size_t k = 0; k < planes.size(); ++k) faceless += faces.start[k + 1] == faces.start[k];
     const double Rc = cell.max_vertex_distance();
-    BallClipper clipper(planes, Rc, &faces);
+    BallClipper clipper(planes, Rc, &cell);
     for (const double R : {0.9, 1.0, 1.1, 0.999 * Rc, Rc}) {
       if (R > Rc) continue;
       const ClippedBall a = clipper.clip(R);

@@ -72,13 +72,14 @@ ClippedBall filled_shape(double R, double volume, const std::vector<ClipPlane>& 
 
 /// clip_ball for one set of planes at any radius up to `reach`: the R solve clips one cell's
 /// ball at several radii. The face polygons of the exact path do not depend on R (ball_clip.cpp)
-/// and are made once, at `reach`, on the first clip that needs them, or taken from the cell
-/// (`faces`, face_polygons of these planes); each clip then only intersects them with its
-/// discs. `planes` (and `faces`) must outlive the clipper.
+/// and are made once, on the first clip that needs them: from the `cell` these planes bound
+/// (its faces, face_polygons), or else at `reach`, each a square cut by the other planes' lines;
+/// each clip then only intersects them with its discs. `planes` (and `cell`) must outlive the
+/// clipper.
 class BallClipper {
  public:
   BallClipper(const std::vector<ClipPlane>& planes, double reach,
-              const FacePolygons* faces = nullptr);
+              const ConvexPolyhedron* cell = nullptr);
   double reach() const { return reach_; }
   /// clip_ball(R, planes, closed_form_caps) for R <= reach: the same shape, with the rounding
   /// of polygons made at reach (the lines kept and the square around each disc) or of the
@@ -92,11 +93,9 @@ class BallClipper {
   double reach_;
   double lowest_h_ = std::numeric_limits<double>::infinity();
   std::vector<const ClipPlane*> cut_;  // the planes with h < reach, in their order
-  std::vector<int> index_;             // the index in `planes` of each plane of cut_
-  const FacePolygons* faces_;          // the cell's, or null
+  const ConvexPolyhedron* cell_;       // the cell, or null
   bool polygons_made_ = false;
-  std::vector<std::pair<Vec3, Vec3>> bases_;  // (e1, e2) of each plane of cut_
-  FacePolygons polygons_;                     // made here: one loop per plane of cut_
+  FacePolygons polygons_;              // one loop and basis per plane of cut_
 };
 
 /// Volume of one spherical cap of height R − h: π(R − h)²(2R + h)/3.
