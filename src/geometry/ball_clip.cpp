@@ -95,16 +95,6 @@ void face_polygon(std::size_t f, const std::vector<const ClipPlane*>& cut, doubl
   }
 }
 
-}  // namespace
-
-void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2) {
-  const Vec3 a = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-  e1 = (a - a.dot(n) * n).normalized();
-  e2 = n.cross(e1);
-}
-
-namespace {
-
 // face_polygons of the planes pointed to.
 FacePolygons polygons_of(const ConvexPolyhedron& cell, const std::vector<const ClipPlane*>& planes) {
   FacePolygons out;
@@ -132,6 +122,12 @@ FacePolygons polygons_of(const ConvexPolyhedron& cell, const std::vector<const C
 }
 
 }  // namespace
+
+void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2) {
+  const Vec3 a = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  e1 = (a - a.dot(n) * n).normalized();
+  e2 = n.cross(e1);
+}
 
 FacePolygons face_polygons(const ConvexPolyhedron& cell, const std::vector<ClipPlane>& planes) {
   std::vector<const ClipPlane*> all;
