@@ -19,6 +19,13 @@ bool caps_meet(const Vec3& nf, double cf, double sf, const Vec3& ng, double cg, 
   return nf.dot(ng) > cf * cg - sf * sg;
 }
 
+// An orthonormal basis (e1, e2) of the plane with e1 × e2 = n.
+void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2) {
+  const Vec3 a = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  e1 = (a - a.dot(n) * n).normalized();
+  e2 = n.cross(e1);
+}
+
 double ball_volume(double R) { return 4.0 * M_PI * R * R * R / 3.0; }
 
 ClippedBall closed_form(double R, const std::vector<const ClipPlane*>& cut) {
@@ -95,82 +102,9 @@ void face_polygon(std::size_t f, const std::vector<const ClipPlane*>& cut, doubl
   }
 }
 
-// face_polygons of the planes pointed to.
-FacePolygons polygons_of(const ConvexPolyhedron& cell, const std::vector<const ClipPlane*>& planes) {
-  FacePolygons out;
-  out.start.reserve(planes.size() + 1);
-  out.points.reserve(cell.loops().size());
-  out.bases.assign(planes.size(), {Vec3::Zero(), Vec3::Zero()});
-  out.start.push_back(0);
-  const auto& faces = cell.faces();
-  for (std::size_t k = 0; k < planes.size(); ++k) {
-    const ClipPlane& p = *planes[k];
-    const auto f = std::find_if(faces.begin(), faces.end(),
-                                [&p](const PolyFace& face) { return face.id == p.id; });
-    if (f != faces.end()) {
-      Vec3& e1 = out.bases[k].first;
-      Vec3& e2 = out.bases[k].second;
-      plane_basis(p.n, e1, e2);
-      for (int v = 0; v < f->size; ++v) {
-        const Vec3& y = cell.vertex(*f, v);
-        out.points.emplace_back(y.dot(e1), y.dot(e2));
-      }
-    }
-    out.start.push_back(static_cast<int>(out.points.size()));
-  }
-  return out;
-}
-
 }  // namespace
 
-void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2) {
-  const Vec3 a = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-  e1 = (a - a.dot(n) * n).normalized();
-  e2 = n.cross(e1);
-}
-
-FacePolygons face_polygons(const ConvexPolyhedron& cell, const std::vector<ClipPlane>& planes) {
-  std::vector<const ClipPlane*> all;
-  all.reserve(planes.size());
-  for (const ClipPlane& p : planes) all.push_back(&p);
-  return polygons_of(cell, all);
-}
-
-ClippedBall filled_shape(double R, double volume, const std::vector<ClipPlane>& planes,
-                         const FacePolygons& faces) {
-  assert(faces.start.size() == planes.size() + 1);
-  ClippedBall out;
-  out.impinged = true;
-  out.volume = volume;
-  out.removed_volume = ball_volume(R) - volume;
-  out.faces.reserve(planes.size());
-  for (std::size_t k = 0; k < planes.size(); ++k) {
-    const int first = faces.start[k], n = faces.start[k + 1] - first;
-    if (n < 3) continue;
-    // The polygon's area and first moment by Green's theorem (disc_polygon's segments).
-    double twice = 0.0;
-    Vec2 moment = Vec2::Zero();
-    for (int v = 0; v < n; ++v) {
-      const Vec2& a = faces.points[first + v];
-      const Vec2& b = faces.points[first + (v + 1) % n];
-      const double c = a.x() * b.y() - a.y() * b.x();
-      twice += c;
-      moment += (a + b) * c;
-    }
-    if (!(twice > 0.0)) continue;
-    const double area = 0.5 * twice;
-    const Vec2 centroid = moment / (3.0 * twice);
-    const ClipPlane& p = planes[k];
-    out.faces.push_back({p.id, p.n, p.h, area,
-                         p.h * p.n + centroid.x() * faces.bases[k].first +
-                             centroid.y() * faces.bases[k].second});
-  }
-  return out;
-}
-
-BallClipper::BallClipper(const std::vector<ClipPlane>& planes, double reach,
-                         const ConvexPolyhedron* cell)
-    : reach_(reach), cell_(cell) {
+BallClipper::BallClipper(const std::vector<ClipPlane>& planes, double reach) : reach_(reach) {
   cut_.reserve(planes.size());
   for (const ClipPlane& p : planes) {
     lowest_h_ = std::min(lowest_h_, p.h);
@@ -178,29 +112,22 @@ BallClipper::BallClipper(const std::vector<ClipPlane>& planes, double reach,
   }
 }
 
-// The polygons and bases of the planes of cut_, made once: the cell's faces, or, without the
-// cell, the face polygon of every plane of cut_ that meets the ball of radius reach.
+// The polygons of every plane of cut_ that meets the ball of radius reach, made once.
 void BallClipper::make_polygons() {
   polygons_made_ = true;
-  if (cell_) {
-    polygons_ = polygons_of(*cell_, cut_);
-    return;
-  }
   const std::size_t n = cut_.size();
-  polygons_.bases.resize(n);
-  for (std::size_t f = 0; f < n; ++f)
-    plane_basis(cut_[f]->n, polygons_.bases[f].first, polygons_.bases[f].second);
-  polygons_.start.assign(1, 0);
-  std::vector<Vec2> loop, scratch;
+  bases_.resize(n);
+  polygons_.resize(n);
+  std::vector<Vec2> scratch;
   std::vector<double> d;
   for (std::size_t f = 0; f < n; ++f) {
-    const double rho2 = reach_ * reach_ - cut_[f]->h * cut_[f]->h;
+    const ClipPlane& p = *cut_[f];
+    plane_basis(p.n, bases_[f].first, bases_[f].second);
+    const double rho2 = reach_ * reach_ - p.h * p.h;
     if (rho2 > 0.0) {
-      face_polygon(f, cut_, reach_, std::sqrt(rho2), polygons_.bases[f].first,
-                   polygons_.bases[f].second, loop, scratch, d);
-      polygons_.points.insert(polygons_.points.end(), loop.begin(), loop.end());
+      face_polygon(f, cut_, reach_, std::sqrt(rho2), bases_[f].first, bases_[f].second,
+                   polygons_[f], scratch, d);
     }
-    polygons_.start.push_back(static_cast<int>(polygons_.points.size()));
   }
 }
 
@@ -225,13 +152,12 @@ ClippedBall BallClipper::exact(double R) {
     const double rho2 = R * R - p.h * p.h;
     if (rho2 <= 0.0) continue;
     const double rho = std::sqrt(rho2);
-    const Vec3& e1 = polygons_.bases[f].first;
-    const Vec3& e2 = polygons_.bases[f].second;
-    const int first = polygons_.start[f], size = polygons_.start[f + 1] - first;
-    if (size < 3) continue;
+    const Vec3& e1 = bases_[f].first;
+    const Vec3& e2 = bases_[f].second;
+    const std::vector<Vec2>& loop = polygons_[f];
+    if (loop.size() < 3) continue;
     // The solid angle of Γ_f seen from −h is minus that seen from h (a mirror image).
-    const DiscPolygonResult dp = disc_polygon(rho, std::max(std::abs(p.h), kOnPlane * R),
-                                              polygons_.points.data() + first, size);
+    const DiscPolygonResult dp = disc_polygon(rho, std::max(std::abs(p.h), kOnPlane * R), loop);
     if (dp.area <= 0.0) continue;
     const double solid_angle = p.h < 0.0 ? -dp.solid_angle : dp.solid_angle;
     // The cone over Γ_f, removed from the ball's sector of the same solid angle.

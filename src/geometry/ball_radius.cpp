@@ -10,8 +10,7 @@
 namespace ets {
 
 BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double cell_volume,
-                             double circumradius, double Vt, double R_guess,
-                             const ConvexPolyhedron* cell) {
+                             double circumradius, double Vt, double R_guess) {
   assert(Vt > 0.0 && cell_volume > 0.0);
   if (Vt >= cell_volume * (1.0 - kFilledTolerance)) return {circumradius, true, 0, {}};
 
@@ -30,9 +29,8 @@ BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double c
   constexpr double kVolumeRounding = 1e-16;
   constexpr int kMaxIterations = 200;
 
-  // The face polygons are the cell's, or are made once for radii up to a little above the first
-  // guess, and again only when an iterate goes beyond (the iterates of a warm start stay within
-  // ~1e-3 of it).
+  // The face polygons are made once for radii up to a little above the first guess, and again
+  // only when an iterate goes beyond (the iterates of a warm start stay within ~1e-3 of it).
   constexpr double kClipperHeadroom = 1e-2;
   double R = std::clamp(R_guess, lo, hi);
   std::optional<BallClipper> clipper;
@@ -40,7 +38,7 @@ BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double c
   for (int it = 1; it <= kMaxIterations; ++it) {
     out.iterations = it;
     if (!clipper || R > clipper->reach())
-      clipper.emplace(cell_planes, cell ? hi : std::min(hi, R * (1.0 + kClipperHeadroom)), cell);
+      clipper.emplace(cell_planes, std::min(hi, R * (1.0 + kClipperHeadroom)));
     out.ball = clipper->clip(R);
     const ClippedBall& b = out.ball;
     const double f = b.volume - Vt;

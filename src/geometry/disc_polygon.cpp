@@ -93,8 +93,9 @@ Crossing circle_crossing(const Vec2& a, const Vec2& b, double rho) {
 
 }  // namespace
 
-DiscPolygonResult disc_polygon(double rho, double h, const Vec2* polygon, int n) {
+DiscPolygonResult disc_polygon(double rho, double h, const std::vector<Vec2>& polygon) {
   DiscPolygonResult out;
+  const int n = static_cast<int>(polygon.size());
   if (n < 3 || rho <= 0.0) return out;
   const double rho2 = rho * rho;
   // A vertex within rounding of the circle counts as inside, so a polygon inscribed in the

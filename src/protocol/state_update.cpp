@@ -48,17 +48,13 @@ double volume_feedback(const ClippedBall& ball, double R, double Vt) {
 
 // What the state of one particle needs of its cell: V, the planes that clip its ball, and the
 // circumradius (the upper end of the R bracket). A particle that skipped its cell has its R
-// already (solved in the skip test). A local cell is kept whole: its faces become the polygons
-// of the R solve's clips where a clip needs them (the exact path), so that they are not made
-// again from the planes (session 16: those were 16 % of a consistent evaluation at the demo's
-// wall); a cell from the tessellation is not kept (`cell` empty).
+// already (solved in the skip test).
 struct CellInput {
   double V = 0.0;
   double circumradius = 0.0;
   std::vector<ClipPlane> planes;
   bool skipped = false;
   BallRadius radius;
-  ConvexPolyhedron cell{};
 };
 
 // The planes of C_i for the R solve, picked from the `planes` it was clipped or rebuilt from
@@ -244,15 +240,14 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
       const double seed = seeded ? state.circumradius[i] : cache->references[i].cell.circumradius;
       CellTopology* topology = topologies ? &(*topologies)[i] : nullptr;
       std::vector<ClipPlane> planes;
-      ConvexPolyhedron cell = local_cell(i, bed, *grid, R0_max, kCellSeedMargin * seed,
-                                         container, topology, planes, rebuilt[i]);
+      const ConvexPolyhedron cell = local_cell(i, bed, *grid, R0_max, kCellSeedMargin * seed,
+                                               container, topology, planes, rebuilt[i]);
+      cells[i] = CellInput{cell.volume(), cell.max_vertex_distance(), face_planes(cell, planes),
+                           false, {}};
       // The faces' areas and centroids only for the linearisation.
       if (cache)
         cache->references[i] =
             volume_reference(i, bed.x, cell_geometry(cell, bed.x[i]), container);
-      const double V = cell.volume(), circumradius = cell.max_vertex_distance();
-      std::vector<ClipPlane> own = face_planes(cell, planes);
-      cells[i] = CellInput{V, circumradius, std::move(own), false, {}, std::move(cell)};
     }
   }
   for (int i = 0; i < n; ++i) {
@@ -290,11 +285,9 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     const double Vt = target_volume(material, Vpl, P);
 
     const std::vector<ClipPlane>& planes = cell.planes;
-    const ConvexPolyhedron* polyhedron = cell.cell.empty() ? nullptr : &cell.cell;
     BallRadius radius = cell.skipped
                             ? cell.radius
-                            : solve_ball_radius(planes, V, cell.circumradius, Vt, state.R[i],
-                                                polyhedron);
+                            : solve_ball_radius(planes, V, cell.circumradius, Vt, state.R[i]);
     change[i] = std::max(relative_change(state.P[i], P), relative_change(state.R[i], radius.R));
     const ClippedBall& ball = radius.ball;  // within 1e-14 R of radius.R (the solve's last clip)
     const double free_area = radius.filled ? 0.0 : ball.free_area;
@@ -310,10 +303,7 @@ StateUpdateSummary update_state(const Bed& bed, const Container& container,
     state.circumradius[i] = cell.circumradius;
     if (options.shapes) {
       // A filled particle is its cell: the ball at the circumradius, which every plane cuts.
-      ClippedBall& shape = (*options.shapes)[i];
-      if (!radius.filled) shape = std::move(radius.ball);
-      else if (polyhedron) shape = filled_shape(radius.R, V, planes, face_polygons(*polyhedron, planes));
-      else shape = clip_ball(radius.R, planes);
+      (*options.shapes)[i] = radius.filled ? clip_ball(radius.R, planes) : std::move(radius.ball);
     }
   }
   for (int i = 0; i < count; ++i) {

@@ -5,7 +5,6 @@
 // same state to the solve tolerance. Each prints how often it skipped.
 #include <catch2/catch.hpp>
 
-#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -95,12 +94,7 @@ TEST_CASE("skip: local cells give the states of a CGAL tessellation per update",
   CHECK(off.summary.local_updates == 0);
   CHECK(on.summary.local_updates > 0);
   CHECK(on.summary.tessellations == 1);
-  // The same stagger, and as many state updates but for the Krylov vectors of consistent
-  // Newton, whose count follows the roundoff of its residuals (±1–3 of 20 per step; the cells'
-  // rounding differs, and since session 16 so do the R solves' face polygons).
-  for (std::size_t k = 0; k < on.rows.size(); ++k) CHECK(on.rows[k].passes == off.rows[k].passes);
-  const int updates_on = on.summary.local_updates + on.summary.tessellations;
-  CHECK(std::abs(off.summary.tessellations - updates_on) <= off.summary.tessellations / 10);
+  CHECK(off.summary.tessellations == on.summary.local_updates + on.summary.tessellations);
   WARN("local cells: " << on.summary.local_updates << " of " << off.summary.tessellations
                        << " state updates without CGAL; cells " << on.summary.seconds.tessellation
                        << " s with, " << off.summary.seconds.tessellation << " s without");

@@ -2,7 +2,6 @@
 // ∂vol/∂h_f = S_f, ∂vol/∂R = free area and ∂vol/∂n_f = −S_f c_f that the forces rest on.
 #include <catch2/catch.hpp>
 
-#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -338,76 +337,4 @@ TEST_CASE("a clipper made for a larger radius gives clip_ball's shape at each ra
   std::vector<ClipPlane> planes;
   for (int k = 0; k < 12; ++k) planes.push_back({ets::test::random_unit(rng), uniform(rng, 0.6, 1.0), k});
   CHECK(BallClipper(planes, 1.0).clip(1.0).volume == clip_ball(1.0, planes).volume);
-}
-
-TEST_CASE("a clipper given the cell's faces, and the filled shape, give clip_ball's shapes",
-          "[geometry][ball_clip]") {
-  // The local cells' R solve: the face polygons are the cell's own faces (face_polygons),
-  // projected into each plane's basis, instead of squares clipped by the other planes. Disc ∩
-  // face is Γ_f either way; the vertices come from another computation (the polyhedron's
-  // clips), a few ulps apart: the shapes agree to ~1e-15 of R² (areas), R³ (volumes, moments).
-  constexpr double kSameShape = 1e-13;
-  std::mt19937_64 rng(31);
-  int exact = 0, faceless = 0, closed = 0;
-  for (int c = 0; c < 200; ++c) {
-    std::vector<ClipPlane> planes;
-    const int m = 10 + static_cast<int>(rng() % 9);
-    for (int k = 0; k < m; ++k)
-      planes.push_back({ets::test::random_unit(rng), uniform(rng, 0.55, 1.05), k});
-    ConvexPolyhedron cell = ConvexPolyhedron::box(Vec3::Constant(-3.0), Vec3::Constant(3.0));
-    for (const ClipPlane& p : planes) cell.clip(p);
-    REQUIRE_FALSE(cell.empty());
-    // A cell the planes leave open keeps faces of the box, which no plane of the ball has (in
-    // the model the walls close every cell).
-    const auto& all = cell.faces();
-    if (std::any_of(all.begin(), all.end(), [](const PolyFace& f) { return f.id == kBoundingFaceId; }))
-      continue;
-    ++closed;
-    const FacePolygons faces = face_polygons(cell, planes);
-    REQUIRE(faces.start.size() == planes.size() + 1);
-    for (std::size_t k = 0; k < planes.size(); ++k) faceless += faces.start[k + 1] == faces.start[k];
-    const double Rc = cell.max_vertex_distance();
-    BallClipper clipper(planes, Rc, &cell);
-    for (const double R : {0.9, 1.0, 1.1, 0.999 * Rc, Rc}) {
-      if (R > Rc) continue;
-      const ClippedBall a = clipper.clip(R);
-      const ClippedBall b = clip_ball(R, planes);
-      exact += b.impinged;
-      INFO("cell " << c << ", R " << R);
-      CHECK(a.impinged == b.impinged);
-      CHECK(a.volume == Approx(b.volume).epsilon(kSameShape));
-      CHECK(a.removed_volume == Approx(b.removed_volume).epsilon(kSameShape));
-      CHECK(a.free_area == Approx(b.free_area).margin(kSameShape * R * R));
-      CHECK(a.free_area_slope == Approx(b.free_area_slope).margin(kSameShape * R));
-      REQUIRE(a.faces.size() == b.faces.size());
-      for (std::size_t f = 0; f < a.faces.size(); ++f) {
-        CHECK(a.faces[f].id == b.faces[f].id);
-        CHECK(a.faces[f].area == Approx(b.faces[f].area).margin(kSameShape * R * R));
-        CHECK((a.faces[f].area * a.faces[f].centroid - b.faces[f].area * b.faces[f].centroid)
-                  .norm() <= kSameShape * R * R * R);
-      }
-    }
-    // At the circumradius the ball covers the cell: its volume is the cell's, and the filled
-    // shape (the cell's faces, no discs) is the exact path's.
-    const ClippedBall at = clip_ball(Rc, planes);
-    CHECK(at.volume == Approx(cell.volume()).epsilon(kSameShape));
-    const ClippedBall filled = filled_shape(Rc, cell.volume(), planes, faces);
-    CHECK(filled.volume == cell.volume());
-    CHECK(filled.removed_volume == Approx(at.removed_volume).epsilon(kSameShape));
-    CHECK(filled.free_area == 0.0);
-    CHECK(at.free_area == Approx(0.0).margin(kSameShape * Rc * Rc));
-    CHECK(filled.free_area_slope == 0.0);
-    CHECK(at.free_area_slope == Approx(0.0).margin(kSameShape * Rc));
-    REQUIRE(filled.faces.size() == at.faces.size());
-    for (std::size_t f = 0; f < at.faces.size(); ++f) {
-      CHECK(filled.faces[f].id == at.faces[f].id);
-      CHECK(filled.faces[f].h == at.faces[f].h);
-      CHECK(filled.faces[f].area == Approx(at.faces[f].area).margin(kSameShape * Rc * Rc));
-      CHECK((filled.faces[f].area * filled.faces[f].centroid - at.faces[f].area * at.faces[f].centroid)
-                .norm() <= kSameShape * Rc * Rc * Rc);
-    }
-  }
-  CHECK(closed > 150);
-  CHECK(exact > 500);   // most balls take the exact path, where the polygons matter
-  CHECK(faceless > 0);  // planes within reach that leave no face (empty loops) are covered
 }

@@ -164,8 +164,8 @@ TEST_CASE("state update: a compaction gives the same curve with linearised volum
 TEST_CASE("state update: its shapes give the potential's forces without clipping again",
           "[protocol][state_update]") {
   // A squeezed 150-granule die bed: caps, impinged balls and filled cells. The update's
-  // shapes come from each local cell's faces, the potential's own from the planes of its
-  // neighbour search: the same Ω_i, with other rounding.
+  // shapes come from each cell's planes, the potential's own from its neighbour search: the
+  // same Ω_i, with the rounding of another plane set.
   SqueezedBed squeezed = squeezed_bed(0.65);
   const CaseSpec& spec = squeezed.spec;
   const Bed& bed = squeezed.bed;

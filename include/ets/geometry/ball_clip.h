@@ -7,7 +7,6 @@
 
 #include "ets/geometry/disc_polygon.h"
 #include "ets/geometry/plane.h"
-#include "ets/geometry/polyhedron.h"
 
 namespace ets {
 
@@ -46,44 +45,16 @@ struct ClippedBall {
 /// cost.
 ClippedBall clip_ball(double R, const std::vector<ClipPlane>& planes, bool closed_form_caps = true);
 
-/// Polygons in the planes of a list of ClipPlanes, one loop per plane (possibly empty), each in
-/// its plane's coordinates y = h n + u e1 + v e2 of plane_basis(n), counter-clockwise about n.
-struct FacePolygons {
-  std::vector<Vec2> points;  ///< the loops one after the other
-  std::vector<int> start;    ///< loop k is points[start[k] .. start[k + 1]); size planes + 1
-  std::vector<std::pair<Vec3, Vec3>> bases;  ///< (e1, e2) of each plane with a loop, else zero
-};
-
-/// An orthonormal basis (e1, e2) of the plane with normal n, e1 × e2 = n.
-void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2);
-
-/// The faces of a cell (relative to its centre, as cell_polyhedron makes it) as FacePolygons of
-/// `planes`: the loop of the face each plane made, empty for a plane without a face. Disc ∩
-/// face polygon is the face Γ_f of the ball at any radius, so a BallClipper given these needs
-/// no polygons of its own.
-FacePolygons face_polygons(const ConvexPolyhedron& cell, const std::vector<ClipPlane>& planes);
-
-/// The shape of a ball that fills its cell (R its circumradius, `volume` the cell's): Ω = C,
-/// whose faces are the cell's own, `faces` (face_polygons of `planes`), with no free sphere
-/// left (A_free = 0). The exact path's shape at R to roundoff, without its discs and solid
-/// angles.
-ClippedBall filled_shape(double R, double volume, const std::vector<ClipPlane>& planes,
-                         const FacePolygons& faces);
-
 /// clip_ball for one set of planes at any radius up to `reach`: the R solve clips one cell's
 /// ball at several radii. The face polygons of the exact path do not depend on R (ball_clip.cpp)
-/// and are made once, on the first clip that needs them: from the `cell` these planes bound
-/// (its faces, face_polygons), or else at `reach`, each a square cut by the other planes' lines;
-/// each clip then only intersects them with its discs. `planes` (and `cell`) must outlive the
-/// clipper.
+/// and are made once, at `reach`, on the first clip that needs them; each clip then only
+/// intersects them with its discs. `planes` must outlive the clipper.
 class BallClipper {
  public:
-  BallClipper(const std::vector<ClipPlane>& planes, double reach,
-              const ConvexPolyhedron* cell = nullptr);
+  BallClipper(const std::vector<ClipPlane>& planes, double reach);
   double reach() const { return reach_; }
   /// clip_ball(R, planes, closed_form_caps) for R <= reach: the same shape, with the rounding
-  /// of polygons made at reach (the lines kept and the square around each disc) or of the
-  /// cell's faces.
+  /// of polygons made at reach (the lines kept and the square around each disc).
   ClippedBall clip(double R, bool closed_form_caps = true);
 
  private:
@@ -93,9 +64,9 @@ class BallClipper {
   double reach_;
   double lowest_h_ = std::numeric_limits<double>::infinity();
   std::vector<const ClipPlane*> cut_;  // the planes with h < reach, in their order
-  const ConvexPolyhedron* cell_;       // the cell, or null
   bool polygons_made_ = false;
-  FacePolygons polygons_;              // one loop and basis per plane of cut_
+  std::vector<std::pair<Vec3, Vec3>> bases_;  // (e1, e2) of each plane of cut_
+  std::vector<std::vector<Vec2>> polygons_;   // the face polygon of each plane of cut_
 };
 
 /// Volume of one spherical cap of height R − h: π(R − h)²(2R + h)/3.

@@ -25,11 +25,9 @@ struct BallRadius {
 /// safeguarded Halley iteration (∂vol/∂R is the free spherical area, ∂²vol/∂R² its slope);
 /// the result is accurate to about 1e-14 relative in R (volume flat near filling: see the
 /// .cpp). The iterations share
-/// one BallClipper: given the `cell` (the polyhedron these planes bound) it clips with the
-/// cell's faces; without, it makes its face polygons once, for radii up to 1 % above the first
-/// guess. Preconditions: 0 < Vt, 0 < cell_volume.
+/// one BallClipper (its face polygons made once, for radii up to 1 % above the first guess).
+/// Preconditions: 0 < Vt, 0 < cell_volume.
 BallRadius solve_ball_radius(const std::vector<ClipPlane>& cell_planes, double cell_volume,
-                             double circumradius, double Vt, double R_guess,
-                             const ConvexPolyhedron* cell = nullptr);
+                             double circumradius, double Vt, double R_guess);
 
 }  // namespace ets

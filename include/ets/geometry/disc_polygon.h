@@ -18,13 +18,9 @@ struct DiscPolygonResult {
   double arc_angle = 0.0;
 };
 
-/// Disc of radius rho centred at the origin ∩ convex polygon (the n vertices from `polygon`,
-/// counter-clockwise). `h` > 0 is the distance of the viewpoint from the plane,
-/// R = sqrt(rho² + h²) its distance to the disc rim. An empty polygon (n < 3) gives an empty
-/// result.
-DiscPolygonResult disc_polygon(double rho, double h, const Vec2* polygon, int n);
-inline DiscPolygonResult disc_polygon(double rho, double h, const std::vector<Vec2>& polygon) {
-  return disc_polygon(rho, h, polygon.data(), static_cast<int>(polygon.size()));
-}
+/// Disc of radius rho centred at the origin ∩ convex polygon (vertices counter-clockwise).
+/// `h` > 0 is the distance of the viewpoint from the plane, R = sqrt(rho² + h²) its distance to
+/// the disc rim. An empty polygon (< 3 vertices) gives an empty result.
+DiscPolygonResult disc_polygon(double rho, double h, const std::vector<Vec2>& polygon);
 
 }  // namespace ets
