@@ -461,10 +461,11 @@ class IncrementSolver {
                            << ": " << s.message << "; " << s.steps << " steps, "
                            << seconds_text(t0) << " s" << std::endl;
       if (!s.converged) return false;
-      const Newton newton = goal <= target || options_.consistent_newton <= 0.0
-                                ? Newton::failed
-                                : consistent(bed, container, Vpl_committed, state, pass);
-      if (goal <= target || newton == Newton::converged) {
+      // A stage that reached the target needs no Newton (with consistent Newton off, the first
+      // stage's goal is the target).
+      const Newton newton = goal <= target ? Newton::converged
+                                           : consistent(bed, container, Vpl_committed, state, pass);
+      if (newton == Newton::converged) {
         ++summary_.consistent_relaxations_converged;
         return true;
       }
