@@ -37,6 +37,15 @@ inline Block thread_block(int n) {
   return {static_cast<int>(n * t / threads), static_cast<int>(n * (t + 1) / threads)};
 }
 
+/// One thread's buffer of a parallel region (e.g. a std::vector it appends to), on cache lines
+/// of its own. Buffers side by side in one vector would share a line, and every append writes
+/// the buffer's end pointer: false sharing, which made each thread of the frozen-pass
+/// evaluation's geometry loop 1.6× slower per particle with two threads (docs/numerics.md).
+template <class T>
+struct alignas(64) ThreadBuffer {
+  T value;
+};
+
 /// Beds smaller than this run each kernel on one thread (an OpenMP `if` clause): their
 /// evaluation takes tens of µs, about what waking a sleeping thread costs, and on a machine
 /// whose cores are shared a region's closing barrier can wait a whole time slice.

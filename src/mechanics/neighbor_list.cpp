@@ -44,13 +44,13 @@ void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& 
   // Each thread lists one contiguous block of particles into its own buffer (a particle's list
   // does not depend on the thread), then copies it to its place: the same list for any thread
   // count.
-  std::vector<std::vector<int>> block;
+  std::vector<ThreadBuffer<std::vector<int>>> block;
 #pragma omp parallel if (n >= kMinParallelParticles)
   {
     const Block own = thread_block(n);
 #pragma omp single
     block.resize(team_size());
-    std::vector<int>& mine = block[thread_index()];
+    std::vector<int>& mine = block[thread_index()].value;
     for (int i = own.begin; i < own.end; ++i) {
       const std::size_t first = mine.size();
       grid.for_each_within(x[i], cutoff[i] + skin_, [&](int j) {

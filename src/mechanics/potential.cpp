@@ -59,15 +59,16 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
     int wall_contacts = 0, pair_contacts = 0;
   };
   std::vector<Slot> slots(n);
-  std::vector<std::vector<FaceTerm>> terms;  // per thread: the face terms of its particles
+  std::vector<ThreadBuffer<std::vector<FaceTerm>>> terms;  // per thread: its particles' face terms
   auto faces_of = [&](int j) {
-    const FaceTerm* first = terms[slots[j].owner].data() + slots[j].begin;
+    const FaceTerm* first = terms[slots[j].owner].value.data() + slots[j].begin;
     return Faces{first, first + slots[j].count};
   };
   std::vector<Shares> shares(n);
   std::vector<int> incoming_start(n + 1, 0);
   std::vector<Incoming> incoming;
-  std::vector<std::vector<int>> towards;  // per thread: its faces towards each particle, then where they go
+  // per thread: its faces towards each particle, then where they go
+  std::vector<ThreadBuffer<std::vector<int>>> towards;
   std::atomic<int> first_invalid{n};
 #pragma omp parallel if (n >= kMinParallelParticles)
   {
@@ -77,7 +78,7 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       terms.resize(threads);
       towards.resize(threads);
     }
-    std::vector<FaceTerm>& own_terms = terms[t];
+    std::vector<FaceTerm>& own_terms = terms[t].value;
     // Room for a dense bed's faces (≈ 14 per particle at D 0.77) of an even share of particles.
     constexpr int kFacesPerParticle = 16;
     own_terms.reserve(static_cast<std::size_t>(kFacesPerParticle) * (n / threads + 1));
@@ -113,7 +114,7 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       // cell that has them: each thread counts and then places the faces of one contiguous
       // block of cells, the blocks in thread order.
       const Block own = thread_block(n);
-      std::vector<int>& mine = towards[t];
+      std::vector<int>& mine = towards[t].value;
       mine.assign(n, 0);
       for (int j = own.begin; j < own.end; ++j)
         for (const FaceTerm& f : faces_of(j))
@@ -122,7 +123,7 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
 #pragma omp for schedule(static)
       for (int k = 0; k < n; ++k) {
         int total = 0;
-        for (int u = 0; u < threads; ++u) total += towards[u][k];
+        for (int u = 0; u < threads; ++u) total += towards[u].value[k];
         incoming_start[k + 1] = total;
       }
 #pragma omp single
@@ -134,8 +135,8 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       for (int k = 0; k < n; ++k) {
         int next = incoming_start[k];
         for (int u = 0; u < threads; ++u) {
-          const int count = towards[u][k];
-          towards[u][k] = next;
+          const int count = towards[u].value[k];
+          towards[u].value[k] = next;
           next += count;
         }
       }
