@@ -1,4 +1,8 @@
-// Forwards argv to the command line; nothing else.
+// Sets the allocator policy, then forwards argv to the command line; nothing else.
 #include "ets/app/cli.h"
+#include "ets/memory.h"
 
-int main(int argc, char** argv) { return ets::run_cli(argc, argv); }
+int main(int argc, char** argv) {
+  ets::keep_freed_memory();
+  return ets::run_cli(argc, argv);
+}
