@@ -9,12 +9,12 @@
 #include "ets/mechanics/contact_planes.h"
 #include "ets/mechanics/particle_forces.h"
 #include "ets/parallel.h"
-#include "ets/solve/symmetric_assembly.h"
 
 namespace ets {
 namespace {
 
 using Mat3 = Eigen::Matrix3d;
+using Triplets = std::vector<Eigen::Triplet<double>>;
 
 // The particles particle i's ball depends on: i itself, then the particle planes in order.
 std::vector<int> local_particles(int i, const std::vector<ClipPlane>& planes) {
@@ -128,9 +128,9 @@ StiffnessResult stiffness_matrix(const PotentialData& data, const std::vector<Ve
   const int n = static_cast<int>(x.size());
   StiffnessResult out;
   const ContactPlanes contacts(*data.container, *data.R0, *data.R, x, data.neighbors);
-  // Each particle's blocks in parallel into its own triplet list, summed below in index order
-  // (symmetric_part): the same sums as one thread, so K has the same bits. A particle beyond
-  // the first failed one is not needed and is skipped once that one is known.
+  // Each particle's blocks in parallel into its own triplet list, concatenated below in index
+  // order: the same triplets in the same order as one thread, so K has the same bits. A
+  // particle beyond the first failed one is not needed and is skipped once that one is known.
   std::vector<Triplets> blocks(n);
   std::vector<char> differenced(n, 0), failed(n, 0);
   std::atomic<int> first_failed{n};
@@ -159,14 +159,21 @@ StiffnessResult stiffness_matrix(const PotentialData& data, const std::vector<Ve
       }
     }
   }
+  Triplets triplets;
+  std::size_t count = 0;
+  for (const Triplets& b : blocks) count += b.size();
+  triplets.reserve(count);
   for (int i = 0; i < n; ++i) {
     out.differenced += differenced[i];
     if (failed[i]) {
       out.valid = false;
       return out;
     }
+    triplets.insert(triplets.end(), blocks[i].begin(), blocks[i].end());
   }
-  out.K = symmetric_part(blocks, 3 * n);
+  Eigen::SparseMatrix<double> K(3 * n, 3 * n);
+  K.setFromTriplets(triplets.begin(), triplets.end());
+  out.K = 0.5 * (K + Eigen::SparseMatrix<double>(K.transpose()));
   return out;
 }
 
