@@ -12,6 +12,7 @@ namespace ets {
 void keep_freed_memory() {
 #if defined(__GLIBC__)
   constexpr int kKeep = 1 << 30;  // bytes
+  // A policy, not a requirement: where glibc refuses a value, its default stays.
   mallopt(M_MMAP_THRESHOLD, kKeep);
   mallopt(M_TRIM_THRESHOLD, kKeep);
 #endif
