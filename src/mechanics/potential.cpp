@@ -139,6 +139,8 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
         // jk and kj together, at the face of the lower index (or at the only face, where one
         // cell has it).
         Shares& sh = shares[i];
+        const Incoming* const in_first = incoming.data() + incoming_start[i];
+        const Incoming* const in_last = incoming.data() + incoming_start[i + 1];
         for (const FaceTerm& f : faces_of(i)) {
           if (is_wall_id(f.id)) {
             sh.wall_force[static_cast<int>(wall_of(f.id))] += f.pressure_area;
@@ -149,11 +151,13 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
             }
             continue;
           }
-          const Faces other = faces_of(f.id);
-          const FaceTerm* back = std::find_if(other.begin(), other.end(),
-                                              [&](const FaceTerm& u) { return u.id == i; });
-          if (back != other.end() && f.id < i) continue;  // counted from the lower index
-          const double m = (back != other.end() ? Vec3(f.on_i - back->on_i) : f.on_i).norm();
+          // The face of cell f.id towards i, if it has one: among i's incoming faces, which
+          // are in ascending cell order (and near at hand, unlike f.id's own list).
+          const Incoming* back = std::lower_bound(
+              in_first, in_last, f.id, [](const Incoming& u, int j) { return u.cell < j; });
+          const bool paired = back != in_last && back->cell == f.id;
+          if (paired && f.id < i) continue;  // counted from the lower index
+          const double m = (paired ? Vec3(f.on_i - *back->on) : f.on_i).norm();
           if (m > 0.0) {
             sh.pair_magnitude += m;
             ++sh.pair_contacts;
