@@ -9,7 +9,7 @@ namespace ets {
 /// afresh and handed back at each call, which then takes a page fault per 4 kiB page it
 /// touches, and on a virtual machine a fault is dear: a loose 4000-granule bed's Hessian spent
 /// 40 % of its time in them (docs/numerics.md, *OpenMP*). The process keeps what it freed
-/// instead of returning it (peak RSS 3–8 % higher on a 4000-granule bench). Call once, first
+/// instead of returning it (peak RSS 3–20 % higher on 4000-granule benches). Call once, first
 /// thing in main.
 void keep_freed_memory();
 
