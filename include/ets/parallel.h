@@ -1,13 +1,12 @@
 #pragma once
 // The OpenMP thread count of the parallel kernels (potential, Hessian, Laguerre cells, state
-// update), and the shared helpers of their loops. The only file that includes <omp.h> is
+// update), and the helpers their loops share. The only file that includes <omp.h> is
 // src/parallel.cpp; the kernels use pragmas only.
 //
 // Determinism: every parallel loop writes per-particle results to per-particle slots, which
 // are then summed (or maxed) serially in index order, so results do not depend on the thread
 // count and are bit-identical to a single thread.
 #include <atomic>
-#include <vector>
 
 namespace ets {
 
@@ -46,38 +45,6 @@ template <class T>
 struct alignas(64) ThreadBuffer {
   T value;
 };
-
-/// The offsets of a counting sort whose items each thread of a parallel region counted, per
-/// key, in counts[t][key] (t = thread_index()). Called by every thread of the region. On
-/// return start[key] (keys + 1 entries, start[0] = 0) is the first slot of each key's items,
-/// counts[t][key] the first slot of thread t's items of that key (the threads' items of a key
-/// in thread order, so items placed by contiguous blocks in thread order keep their order),
-/// and allocate(total) has run once, on one thread, before any thread returns.
-template <class Allocate>
-void counting_offsets(std::vector<ThreadBuffer<std::vector<int>>>& counts, std::vector<int>& start,
-                      int keys, Allocate&& allocate) {
-#pragma omp barrier
-#pragma omp for schedule(static)
-  for (int k = 0; k < keys; ++k) {
-    int total = 0;
-    for (const ThreadBuffer<std::vector<int>>& c : counts) total += c.value[k];
-    start[k + 1] = total;
-  }
-#pragma omp single
-  {
-    for (int k = 0; k < keys; ++k) start[k + 1] += start[k];
-    allocate(start[keys]);
-  }
-#pragma omp for schedule(static)
-  for (int k = 0; k < keys; ++k) {
-    int next = start[k];
-    for (ThreadBuffer<std::vector<int>>& c : counts) {
-      const int count = c.value[k];
-      c.value[k] = next;
-      next += count;
-    }
-  }
-}
 
 /// Beds smaller than this run each kernel on one thread (an OpenMP `if` clause): their
 /// evaluation takes tens of µs, about what waking a sleeping thread costs, and on a machine

@@ -184,7 +184,8 @@ ClippedBall BallClipper::clip(double R, bool closed_form_caps) {
   // The planes that cut this ball: all of cut_ when R is the reach (clip_ball), else those
   // with h < R.
   std::vector<const ClipPlane*> below;
-  const bool all_cut = std::all_of(cut_.begin(), cut_.end(), [R](const ClipPlane* p) { return p->h < R; });
+  const bool all_cut =
+      std::all_of(cut_.begin(), cut_.end(), [R](const ClipPlane* p) { return p->h < R; });
   if (!all_cut) {
     below.reserve(cut_.size());
     for (const ClipPlane* p : cut_)

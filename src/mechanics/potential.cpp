@@ -119,7 +119,27 @@ PotentialResult evaluate_potential(const PotentialData& data, const std::vector<
       for (int j = own.begin; j < own.end; ++j)
         for (const FaceTerm& f : faces_of(j))
           if (!is_wall_id(f.id)) ++mine[f.id];
-      counting_offsets(towards, incoming_start, n, [&](int total) { incoming.resize(total); });
+#pragma omp barrier
+#pragma omp for schedule(static)
+      for (int k = 0; k < n; ++k) {
+        int total = 0;
+        for (int u = 0; u < threads; ++u) total += towards[u].value[k];
+        incoming_start[k + 1] = total;
+      }
+#pragma omp single
+      {
+        for (int k = 0; k < n; ++k) incoming_start[k + 1] += incoming_start[k];
+        incoming.resize(incoming_start[n]);
+      }
+#pragma omp for schedule(static)
+      for (int k = 0; k < n; ++k) {
+        int next = incoming_start[k];
+        for (int u = 0; u < threads; ++u) {
+          const int count = towards[u].value[k];
+          towards[u].value[k] = next;
+          next += count;
+        }
+      }
       for (int j = own.begin; j < own.end; ++j)
         for (const FaceTerm& f : faces_of(j))
           if (!is_wall_id(f.id)) incoming[mine[f.id]++] = {j, &f.on_i};
