@@ -222,8 +222,9 @@ class IncrementSolver {
         summary_(summary), start_(Clock::now()) {}
 
   /// `loaded`: the bed carried load at the last converged increment. The volume feedback
-  /// (potential.h) is used only then: in a loose bed at first contact it stiffens particles
-  /// that are about to lose their contacts, and L-BFGS stalls on it.
+  /// (potential.h) is used only then, and only by the converged stagger: in a loose bed at
+  /// first contact it stiffens particles that are about to lose their contacts, and L-BFGS
+  /// stalls on it.
   /// `punch_force` > 0: force control, the top of `container` is solved for (and returned).
   Attempt solve(Bed& bed, Container& container, ParticleState& state,
                 const std::vector<double>& Vpl_committed, bool loaded, double punch_force) {
@@ -236,12 +237,20 @@ class IncrementSolver {
                   "between the wall and its centre)";
       return a;
     }
-    // The state of the predicted positions: R and P̄ of the new cells, before any pass.
-    const StateUpdateSummary first = update(bed, container, Vpl_committed, state);
-    if (!first.ok) {
-      a.message = "state update: " + first.message;
-      return a;
+    // The converged stagger starts from the state of the predicted positions (R and P̄ of the
+    // new cells), which only changes its iterates. The lagged one is §7 to the letter: its one
+    // pass has the state of the last increment's update, and one update follows.
+    const bool lagged = options_.stagger == Stagger::Lagged;
+    if (!lagged) {
+      const StateUpdateSummary first = update(bed, container, Vpl_committed, state);
+      if (!first.ok) {
+        a.message = "state update: " + first.message;
+        return a;
+      }
     }
+    // The volume feedback vanishes only at a fixed point of the stagger, which a lagged
+    // increment never reaches: there it would change the minimiser, so its pass is Π alone.
+    const bool feedback = loaded && !lagged;
     StaggerAcceleration acceleration;
     // One Verlet list for the passes of the attempt: between passes only the radii change.
     std::optional<NeighborList> neighbors;
@@ -262,7 +271,9 @@ class IncrementSolver {
     // diverges its last state can be far worse (measured: 6.3 against 0.04), and so can a failed
     // first pass's end (the demo's increment 43: 94.5 against 0.68 at the prediction), or
     // better (test_densification_wall's bed with passes of two evaluations: 0.16 against 0.30).
-    const bool may_relax = options_.consistent_relaxation > 0 && loaded && punch_force == 0.0;
+    // Not for a lagged increment, whose answer is its one pass: a failed pass is cut back.
+    const bool may_relax =
+        options_.consistent_relaxation > 0 && loaded && !lagged && punch_force == 0.0;
     bool relaxed = false;
     struct Lowest {
       double residual_ratio = std::numeric_limits<double>::infinity();
@@ -312,10 +323,12 @@ class IncrementSolver {
       }
       checking = false;
       PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
-                         loaded ? &state.Vt : nullptr, loaded ? &state.feedback : nullptr,
+                         feedback ? &state.Vt : nullptr, feedback ? &state.feedback : nullptr,
                          force_floor(options_.tolerance) * fallback_force()};
       data.cap_fast_path = options_.cap_fast_path;
-      double pass_tolerance = 0.0;  // set from the start of the pass (pass_forcing)
+      // Set from the start of the pass (pass_forcing); a lagged increment's one pass is its
+      // answer and is solved to the tolerance.
+      double pass_tolerance = lagged ? minimizer_.tolerance() : 0.0;
       MinimizerSummary s =
           minimise(minimizer_, data, bed, container, punch_force, pass, a.row, pass_tolerance, list);
       // L-BFGS compares energies, which run out of digits near a residual of 1e-7..1e-6 on
@@ -360,7 +373,7 @@ class IncrementSolver {
       a.row.stagger_change = up.change;
       if (may_relax && r.residual_ratio < lowest.residual_ratio)
         lowest = {r.residual_ratio, bed.x, state, "the update of pass " + std::to_string(pass)};
-      if (options_.stagger == Stagger::Lagged ||
+      if (lagged ||
           (up.change <= options_.stagger_tol && r.residual_ratio <= options_.tolerance)) {
         a.ok = true;
         return a;

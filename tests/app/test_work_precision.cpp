@@ -74,11 +74,12 @@ TEST_CASE("bench work-precision on the lattice: rows, errors, front", "[app][wor
     INFO(row.method << " " << row.tolerance << " " << row.stagger << " " << row.increments);
     CHECK(row.status == "converged");
     CHECK(row.compared == row.increments);  // every row lies above the 1 % floor
-    // A converged stagger agrees with the reference to the solve tolerance (times the
-    // pressure's condition, a few units on this lattice); the lagged stagger's error is of
-    // the order of the increment, far above it.
-    if (row.stagger == "converged") CHECK(row.error <= 100.0 * row.tolerance);
-    else CHECK(row.error >= 1e-3);
+    // Every row agrees with the reference to the solve tolerance (times the pressure's
+    // condition, a few units on this lattice). The lagged stagger too: the lattice's centres
+    // balance by symmetry whatever P̄ and R, so its one pass lands where the converged stagger
+    // does and its update gives the exact state. (Its error of the order of the increment
+    // needs disorder: test_consistent_newton.cpp's jittered lattice.)
+    CHECK(row.error <= 100.0 * row.tolerance);
   }
   REQUIRE(!r.front.empty());
   for (std::size_t k = 1; k < r.front.size(); ++k) {

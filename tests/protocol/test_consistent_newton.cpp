@@ -130,11 +130,11 @@ TEST_CASE("a consistent Newton solve stopped short returns its best point once t
   REQUIRE(r0 > 1e-2);
   const std::vector<Vec3> x0 = lagged.bed.x;
 
-  // Two steps of a solve that converges quadratically in 3–6 (above): far below the start,
-  // short of a target it cannot reach in two.
+  // Three steps of a solve that converges quadratically in 6 (above: 0.58 → 0.13, 0.076,
+  // 0.0057, then 1e-4 and below): far below the start, short of a target it cannot reach in three.
   ConsistentNewtonOptions o;
   o.target = 1e-10;
-  o.newton.max_steps = 2;
+  o.newton.max_steps = 3;
   ParticleState state = lagged.state;
   const ConsistentNewtonSummary s =
       solve_consistent(lagged.bed, lagged.box, lagged.material, committed, state,

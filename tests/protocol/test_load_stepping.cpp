@@ -97,6 +97,73 @@ TEST_CASE("a small die run converges and the punch forces balance", "[protocol][
   CHECK(last.lower_punch_pressure == Approx(last.upper_punch_pressure).epsilon(1e-4));
 }
 
+TEST_CASE("a lagged increment is one pass at the last increment's state, then one update (§7)",
+          "[protocol][load_stepping]") {
+  // §7 with stagger = "lagged": move the walls, minimise Π with the P̄ and R of the last
+  // update frozen, update once. So each reported state is the update of its positions, and
+  // those positions minimise the Π of the state before (no volume feedback, no update at the
+  // predicted positions, the pass solved to the tolerance and not to the stagger's forcing).
+  struct States : IncrementObserver {
+    std::vector<std::vector<Vec3>> x;
+    std::vector<ParticleState> state;
+    std::vector<Container> walls;
+    void on_increment(const CurveRow&, const Bed& b, const ParticleState& s, const Container& c) override {
+      x.push_back(b.x);
+      state.push_back(s);
+      walls.push_back(c);
+    }
+  };
+  Container die;
+  Bed bed = small_die_bed(die);
+  const Bed initial = bed;
+  const Container initial_die = die;
+  const Material mat = test::demo_material();
+  LoadSteppingOptions o;
+  o.target_solid_fraction = 0.6;
+  o.increments = 6;
+  o.stagger = Stagger::Lagged;
+  ParticleState state;
+  States seen;
+  const LbfgsMinimizer lbfgs(LbfgsOptions{});
+  const CompactionSummary s = compact(bed, die, state, mat, lbfgs, o, seen);
+  REQUIRE(s.completed);
+  REQUIRE(s.increments_rejected == 0);
+  REQUIRE(seen.x.size() == 6);
+  // One update for the initial bed and one per increment (the converged stagger has two at
+  // least: the predicted positions', then each pass's).
+  CHECK(s.tessellations + s.local_updates == 1 + 6);
+
+  std::vector<double> committed = starting_plastic_volumes(initial, {}, "the test's Vpl");
+  ParticleState before;
+  REQUIRE(update_state(initial, initial_die, mat, committed, before).ok);
+  double mean_R0 = 0.0;
+  for (double r : initial.R0) mean_R0 += r / initial.size();
+  const double floor = force_floor(o.tolerance) * mat.hardness * mean_R0 * mean_R0;
+  int loaded = 0;
+  for (std::size_t k = 0; k < seen.x.size(); ++k) {
+    INFO("increment " << k + 1);
+    Bed at = initial;
+    at.x = seen.x[k];
+    // The pass: the frozen Π of the state before, at these walls, is in balance.
+    const PotentialData frozen{&seen.walls[k], &at.R0, &before.R, &before.P, nullptr, nullptr,
+                               nullptr, floor};
+    const PotentialResult r = evaluate_potential(frozen, at.x);
+    REQUIRE(r.valid);
+    CHECK(r.residual_ratio <= o.tolerance);
+    loaded += r.wall_force[int(Wall::Top)] > 0.0;
+    // The update: the reported state is that of these positions.
+    ParticleState updated = before;
+    REQUIRE(update_state(at, seen.walls[k], mat, committed, updated).ok);
+    for (int i = 0; i < at.size(); ++i) {
+      CHECK(seen.state[k].R[i] == Approx(updated.R[i]).epsilon(1e-12));
+      CHECK(seen.state[k].P[i] == Approx(updated.P[i]).epsilon(1e-12));
+    }
+    before = seen.state[k];
+    committed = before.Vpl;
+  }
+  CHECK(loaded >= 3);  // the feedback and the stagger's forcing would have had a say
+}
+
 TEST_CASE("FIRE, L-BFGS and Newton reach the same final state", "[protocol][load_stepping]") {
   auto run = [](const Minimizer& m) {
     Container box;

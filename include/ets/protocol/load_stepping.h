@@ -33,6 +33,9 @@ struct LoadSteppingOptions {
   double max_step = 0.0;               ///< >= min_step when adaptive
   Vec3 strain_ratio = Vec3(0, 0, 1);   ///< box: relative shrink rates of x, y, z (>= 0)
   double tolerance = 1e-6;             ///< residual ratio of an accepted increment
+  /// Converged: passes and updates until §7's test. Lagged: one pass with the state of the
+  /// last increment's update, solved to the tolerance (no pass forcing, no volume feedback),
+  /// then one update (ets-model.md §7 to the letter).
   Stagger stagger = Stagger::Converged;
   double stagger_tol = 1e-6;           ///< largest relative change of P̄ and R in the last pass
   int max_passes = 50;                 ///< stagger passes before an increment counts as failed
@@ -70,6 +73,7 @@ struct LoadSteppingOptions {
   /// not to the tolerance, since the state update that follows changes the forces by about as
   /// much (the forcing term of an inexact Newton method). The increment is still accepted only
   /// on §7's test of its updated state. 0: every pass to the minimiser's tolerance. Valid: [0, 1).
+  /// Not for the lagged stagger, whose one pass is its answer.
   double pass_forcing = 0.01;
   /// The committed plastic volumes to start from, one per particle, m³ (a restart from a
   /// run's particles.csv, InitialBed::Vpl); empty: V0 for every particle. compact() throws
