@@ -70,11 +70,15 @@ void EquilibriumObjective::set_positions(const Eigen::VectorXd& u) {
   if (list_) list_->update(x_, cutoff_);
 }
 
-double EquilibriumObjective::residual_ratio(const PotentialResult& r) const {
-  if (!(punch_force_ > 0.0)) return r.residual_ratio;
-  const double imbalance = punch_force_ - r.wall_force[static_cast<int>(Wall::Top)];
-  const double reference = std::max(r.mean_force, data_.force_floor);
+double force_control_residual_ratio(const PotentialResult& r, double punch_force, double force_floor) {
+  if (!(punch_force > 0.0)) return r.residual_ratio;
+  const double imbalance = punch_force - r.wall_force[static_cast<int>(Wall::Top)];
+  const double reference = std::max(r.mean_force, force_floor);
   return reference > 0.0 ? std::max(r.residual_ratio, std::abs(imbalance) / reference) : r.residual_ratio;
+}
+
+double EquilibriumObjective::residual_ratio(const PotentialResult& r) const {
+  return force_control_residual_ratio(r, punch_force_, data_.force_floor);
 }
 
 PotentialResult EquilibriumObjective::evaluate_at(const Eigen::VectorXd& u) {

@@ -363,7 +363,7 @@ class IncrementSolver {
         a.message = "state update: " + up.message;
         return a;
       }
-      const PotentialResult r = evaluate_updated(bed, container, state);
+      const PotentialResult r = evaluate_updated(bed, container, state, punch_force);
       if (!r.valid) {  // its residual ratio (0) would pass any test
         a.message = "the updated state has no valid potential (a centre outside its cell) in pass " +
                     std::to_string(pass);
@@ -523,14 +523,16 @@ class IncrementSolver {
     return s.converged ? Newton::converged : s.improved ? Newton::improved : Newton::failed;
   }
 
-  // The forces of an updated state as §7 reports them (no volume feedback).
+  // The forces of an updated state as §7 reports them (no volume feedback); under force
+  // control (`punch_force` > 0) the punch's imbalance counts as one more force, as in a pass.
   PotentialResult evaluate_updated(const Bed& bed, const Container& container,
-                                   const ParticleState& state) {
+                                   const ParticleState& state, double punch_force = 0.0) {
     const auto t0 = Clock::now();
     PotentialData report{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr,
                          nullptr, force_floor(options_.tolerance) * fallback_force()};
     report.cap_fast_path = options_.cap_fast_path;
-    const PotentialResult r = evaluate_potential(report, bed.x);
+    PotentialResult r = evaluate_potential(report, bed.x);
+    if (r.valid) r.residual_ratio = force_control_residual_ratio(r, punch_force, report.force_floor);
     summary_.seconds_geometry += seconds_since(t0);
     return r;
   }

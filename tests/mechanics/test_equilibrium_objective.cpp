@@ -57,6 +57,12 @@ TEST_CASE("force control: the punch variable balances F_target against the top f
   EquilibriumObjective displacement(data, s.bed.x, 1.0, 1.0);
   CHECK(displacement.start_residual_ratio() == r.residual_ratio);
   check_objective(f, u);
+  // The same measure for a state outside any objective (the load stepping's updated states).
+  CHECK(force_control_residual_ratio(r, target, data.force_floor) == e.residual_ratio);
+  CHECK(force_control_residual_ratio(r, 0.0, data.force_floor) == r.residual_ratio);
+  // Against the floor when F̄ is below it.
+  CHECK(force_control_residual_ratio(r, target, 10.0 * r.mean_force) ==
+        Approx(std::max(r.residual_ratio, 0.07 * F_top / r.mean_force)).epsilon(1e-12));
 }
 
 TEST_CASE("force control: the objective is exact with impinged balls", "[mechanics][objective]") {

@@ -16,6 +16,11 @@
 
 namespace ets {
 
+/// §7's residual ratio of a valid `r` whose upper punch is force-controlled: |F_target − F_top|
+/// counts as one more force, against max(F̄, `force_floor`). `punch_force` (N) 0 (displacement
+/// control): r's own.
+double force_control_residual_ratio(const PotentialResult& r, double punch_force, double force_floor);
+
 class EquilibriumObjective : public Objective {
  public:
   /// `length` L (m) > 0 sets the length scale. The force scale F is F̄ at `x0`, or
