@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "ets/error.h"
 #include "ets/io/case_file.h"
@@ -73,10 +75,16 @@ VerifyReport verify_result(const std::string& dir) {
   const bool balanced = report.residual_ratio <= report.tolerance;
   const bool reproduces = report.state_deviation <= kStateReproduction;
   report.passed = balanced && reproduces;
+  std::vector<std::string> reasons;
+  if (!balanced) reasons.push_back("residual ratio above the tolerance");
+  if (!balanced && spec.solver.stagger == Stagger::Lagged)
+    reasons.push_back("a lagged run (solver.stagger = \"lagged\") balances each increment's "
+                      "frozen pass, not the state updated after it, which is out of balance by "
+                      "about the increment (docs/model.md §7)");
+  if (!reproduces) reasons.push_back("the stored state does not follow from the stored positions");
+  if (report.passed) reasons.push_back("equilibrium verified");
   std::ostringstream m;
-  if (!balanced) m << "residual ratio above the tolerance; ";
-  if (!reproduces) m << "the stored state does not follow from the stored positions; ";
-  if (report.passed) m << "equilibrium verified";
+  for (std::size_t k = 0; k < reasons.size(); ++k) m << (k ? "; " : "") << reasons[k];
   report.message = m.str();
   return report;
 }

@@ -128,3 +128,25 @@ TEST_CASE("ets verify passes a finished run, fails an edited one, rejects a malf
     CHECK(v.err.find("column x = abc") != std::string::npos);
   }
 }
+
+TEST_CASE("ets verify says why a lagged run is out of balance", "[app][verify]") {
+  // A lagged run of a poured bed: each increment balances its frozen pass; the state updated
+  // after it, which final.toml holds, is off by about the increment. Verify fails it and says so.
+  ScratchDir tmp("verify_lagged");
+  const std::string out = tmp / "out";
+  const std::string run = quoted(ETS_BINARY) + " run " +
+                          quoted(std::string(ETS_SOURCE_DIR) + "/cases/mcc_die.toml") +
+                          " --out " + quoted(out) +
+                          " --set particles.count=40 --set container.radius=1.71e-3"
+                          " --set loading.target_solid_fraction=0.6 --set loading.increments=5"
+                          " --set 'solver.stagger=\"lagged\"' > " +
+                          quoted(tmp / "run.log") + " 2> " + quoted(tmp / "run.err");
+  const int rc = run_command(run);
+  INFO(run << "\nstdout:\n" << slurp(tmp / "run.log") << "stderr:\n" << slurp(tmp / "run.err"));
+  REQUIRE(rc == 0);
+  const Verify v = verify(tmp, out);
+  INFO("verify of the lagged run:\n" << v.log << v.err);
+  CHECK(v.rc == 1);
+  CHECK(v.log.find("FAILED: residual ratio above the tolerance; a lagged run") != std::string::npos);
+  CHECK(v.log.find("does not follow") == std::string::npos);  // its state still reproduces
+}
