@@ -67,6 +67,18 @@ Verify verify(const ScratchDir& tmp, const std::string& dir) {
   return v;
 }
 
+// `ets run` of cases/`case_file` into `out` with `sets`; it must succeed.
+void run_case(const ScratchDir& tmp, const std::string& case_file, const std::string& out,
+              const std::string& sets) {
+  const std::string run = quoted(ETS_BINARY) + " run " +
+                          quoted(std::string(ETS_SOURCE_DIR) + "/cases/" + case_file) +
+                          " --out " + quoted(out) + " " + sets + " > " + quoted(tmp / "run.log") +
+                          " 2> " + quoted(tmp / "run.err");
+  const int rc = run_command(run);
+  INFO(run << "\nstdout:\n" << slurp(tmp / "run.log") << "stderr:\n" << slurp(tmp / "run.err"));
+  REQUIRE(rc == 0);
+}
+
 }  // namespace
 
 TEST_CASE("ets verify passes a finished run, fails an edited one, rejects a malformed one",
@@ -75,14 +87,8 @@ TEST_CASE("ets verify passes a finished run, fails an edited one, rejects a malf
   const std::string out = tmp / "out";
   // The sc lattice in five increments to D = 0.6: every granule is in contact (P̄ = H), so
   // both the forces and the cells depend on each position.
-  const std::string run = quoted(ETS_BINARY) + " run " +
-                          quoted(std::string(ETS_SOURCE_DIR) + "/cases/sc_lattice_box.toml") +
-                          " --out " + quoted(out) +
-                          " --set loading.target_solid_fraction=0.6 --set loading.increments=5 > " +
-                          quoted(tmp / "run.log") + " 2> " + quoted(tmp / "run.err");
-  const int rc = run_command(run);
-  INFO(run << "\nstdout:\n" << slurp(tmp / "run.log") << "stderr:\n" << slurp(tmp / "run.err"));
-  REQUIRE(rc == 0);
+  run_case(tmp, "sc_lattice_box.toml", out,
+           "--set loading.target_solid_fraction=0.6 --set loading.increments=5");
 
   {
     const Verify v = verify(tmp, out);
@@ -134,16 +140,10 @@ TEST_CASE("ets verify says why a lagged run is out of balance", "[app][verify]")
   // after it, which final.toml holds, is off by about the increment. Verify fails it and says so.
   ScratchDir tmp("verify_lagged");
   const std::string out = tmp / "out";
-  const std::string run = quoted(ETS_BINARY) + " run " +
-                          quoted(std::string(ETS_SOURCE_DIR) + "/cases/mcc_die.toml") +
-                          " --out " + quoted(out) +
-                          " --set particles.count=40 --set container.radius=1.71e-3"
-                          " --set loading.target_solid_fraction=0.6 --set loading.increments=5"
-                          " --set 'solver.stagger=\"lagged\"' > " +
-                          quoted(tmp / "run.log") + " 2> " + quoted(tmp / "run.err");
-  const int rc = run_command(run);
-  INFO(run << "\nstdout:\n" << slurp(tmp / "run.log") << "stderr:\n" << slurp(tmp / "run.err"));
-  REQUIRE(rc == 0);
+  run_case(tmp, "mcc_die.toml", out,
+           "--set particles.count=40 --set container.radius=1.71e-3"
+           " --set loading.target_solid_fraction=0.6 --set loading.increments=5"
+           " --set 'solver.stagger=\"lagged\"'");
   const Verify v = verify(tmp, out);
   INFO("verify of the lagged run:\n" << v.log << v.err);
   CHECK(v.rc == 1);
