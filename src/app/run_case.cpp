@@ -170,10 +170,6 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
 RunSummary run_case(const CaseSpec& spec, const std::string& out_dir, std::ostream& progress,
                     IncrementObserver* listener, const WarmStart* warm_start) {
   InitialBed initial = make_initial_bed(spec, &progress);  // bad particle files fail before any output
-  if (initial.fill)
-    progress << "ets: filled " << initial.bed.size() << " granules, settled: "
-             << to_string(initial.fill->settle.termination) << ", residual ratio "
-             << initial.fill->settle.residual_ratio << ", " << initial.fill->seconds << " s\n";
   RunOutput output(out_dir, spec);
   Fanout both(output, listener);
   CaseResult r = compact_case(spec, std::move(initial), progress, &both, warm_start);

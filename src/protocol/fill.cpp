@@ -11,6 +11,7 @@
 #include "ets/geometry/neighbor_grid.h"
 #include "ets/mechanics/equilibrium_objective.h"
 #include "ets/protocol/state_update.h"
+#include "ets/solve/minimizer.h"
 #include "ets/solve/progress_objective.h"
 
 namespace ets {
@@ -155,6 +156,16 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
   container.lo.z() = 0.0;
   container.hi.z() = top;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (o.progress) {
+    *o.progress << "ets: filled " << bed.size() << " granules, settled: "
+                << to_string(summary.settle.termination) << ", residual ratio "
+                << summary.settle.residual_ratio << " after " << summary.settle.evaluations
+                << " evaluations, " << summary.seconds << " s";
+    if (!summary.settle.converged())
+      *o.progress << " (not settled: the compaction starts from this bed; a larger "
+                     "solver.max_iterations gives the settle more evaluations)";
+    *o.progress << "\n" << std::flush;
+  }
   return summary;
 }
 
