@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
 #include <optional>
 #include <random>
 #include <string>
@@ -91,7 +94,44 @@ int add_spheres(const std::vector<double>& radii, const Container& region, doubl
   return attempts;
 }
 
+// Spreads the low 21 bits of v to every third bit (a Morton code's one coordinate).
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
 }  // namespace
+
+void order_along_morton_curve(Bed& bed, double cell) {
+  const int n = bed.size();
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  for (const Vec3& x : bed.x) lo = lo.cwiseMin(x);
+  std::vector<std::uint64_t> key(n);
+  for (int i = 0; i < n; ++i) {
+    std::uint64_t code = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double q = std::floor((bed.x[i][a] - lo[a]) / cell);
+      code |= spread_bits(static_cast<std::uint64_t>(std::clamp(q, 0.0, 2097151.0))) << a;
+    }
+    key[i] = code;
+  }
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+  Bed sorted;
+  sorted.x.reserve(n);
+  sorted.R0.reserve(n);
+  for (int i : order) {
+    sorted.x.push_back(bed.x[i]);
+    sorted.R0.push_back(bed.R0[i]);
+  }
+  bed = std::move(sorted);
+}
 
 FillSummary fill_bed(const FillOptions& o, const Material& material, const Minimizer& minimizer,
                      Container& container, Bed& bed) {
@@ -126,6 +166,10 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
                            std::to_string(bed.size()) + "); raise particles.fill_height");
     summary.addition_height *= 1.25;
   }
+  // Beds this large are numbered along a Morton curve, before the settle and again after it;
+  // smaller ones, whose arrays the caches hold, keep the addition's order (and so their bits).
+  const bool morton = o.count >= kMortonOrderFrom;
+  if (morton) order_along_morton_curve(bed, o.diameter_max);
 
   // Settle: P̄ = H̄ and R from the volume law for a free granule, Vt = V0 (1 − H/κ); the top
   // wall is lifted out of reach.
@@ -150,6 +194,7 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
       minimizer, objective, u, minimizer.tolerance(), o.progress,
       [&] { return "ets: settling " + std::to_string(bed.size()) + " granules"; }, kSettleProgressSeconds);
   bed.x = objective.to_positions(u);
+  if (morton) order_along_morton_curve(bed, o.diameter_max);
 
   double top = 0.0;
   for (int i = 0; i < bed.size(); ++i) top = std::max(top, bed.x[i].z() + bed.R0[i]);

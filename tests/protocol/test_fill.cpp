@@ -3,8 +3,11 @@
 // finite energy) and the bed came back with zero height.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "ets/protocol/fill.h"
 #include "ets/solve/lbfgs.h"
@@ -48,4 +51,48 @@ TEST_CASE("settling keeps every granule inside the die", "[protocol][fill]") {
   CHECK_FALSE(t.settle.converged());
   CHECK(cut.str().find("settled: max_iterations") != std::string::npos);
   CHECK(cut.str().find("(not settled:") != std::string::npos);
+}
+
+TEST_CASE("the Morton numbering: Z-order of cells, ties kept, a permutation that brings neighbours near",
+          "[protocol][fill]") {
+  // Eight cells of a 2×2×2 block, given in reverse: x is the lowest bit of the code, then y, z.
+  Bed corners;
+  for (int k = 7; k >= 0; --k) {
+    corners.x.push_back(Vec3(0.5 + (k & 1), 0.5 + (k >> 1 & 1), 0.5 + (k >> 2 & 1)));
+    corners.R0.push_back(k);  // a label
+  }
+  order_along_morton_curve(corners, 1.0);
+  for (int k = 0; k < 8; ++k) CHECK(corners.R0[k] == k);
+
+  // Two granules in one cell keep their order.
+  Bed tie;
+  tie.x = {Vec3(0.9, 0.9, 0.9), Vec3(0.1, 0.1, 0.1), Vec3(5.0, 0.0, 0.0)};
+  tie.R0 = {1, 2, 3};
+  order_along_morton_curve(tie, 1.0);
+  CHECK(tie.R0 == std::vector<double>{1, 2, 3});
+
+  // A random cloud: the same granules, and consecutive ones far nearer than before.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 20.0);
+  Bed cloud;
+  for (int i = 0; i < 4000; ++i) {
+    cloud.x.push_back(Vec3(u(rng), u(rng), u(rng)));
+    cloud.R0.push_back(i);
+  }
+  auto mean_step = [](const Bed& b) {
+    double sum = 0.0;
+    for (int i = 1; i < b.size(); ++i) sum += (b.x[i] - b.x[i - 1]).norm();
+    return sum / (b.size() - 1);
+  };
+  const Bed before = cloud;
+  order_along_morton_curve(cloud, 1.0);
+  std::vector<double> labels = cloud.R0;
+  std::sort(labels.begin(), labels.end());
+  CHECK(labels == before.R0);  // a permutation
+  for (int i = 0; i < cloud.size(); ++i)
+    CHECK(cloud.x[i] == before.x[static_cast<int>(cloud.R0[i])]);  // each centre with its R0
+  // Random order: a step of ~0.66 × 20 = 13 cells; along the curve about 1–2 cells.
+  WARN("mean step between consecutive granules: " << mean_step(before) << " before, "
+                                                  << mean_step(cloud) << " after");
+  CHECK(mean_step(cloud) < 0.2 * mean_step(before));
 }

@@ -13,6 +13,12 @@
 
 namespace ets {
 
+/// A fill of at least this many granules numbers them along a Morton curve of their centres
+/// (neighbours near each other in memory): measured on frozen-pass evaluations of filled beds,
+/// 4–9 % faster at 4000 granules, 12–15 % at 16 000 and 20–30 % at 64 000 (numerics.md, *Fill*).
+/// Smaller beds keep the addition's order, and with it the bits of every earlier run.
+inline constexpr int kMortonOrderFrom = 10000;
+
 struct FillOptions {
   int count = 0;                 ///< granules, >= 1
   double diameter_min = 0.0;     ///< m, > 0
@@ -29,6 +35,11 @@ struct FillSummary {
   double addition_height = 0.0;  ///< m
   double seconds = 0.0;
 };
+
+/// Numbers the granules along a Morton (Z-order) curve of their centres, in cubes of edge
+/// `cell` (m) from the lowest corner of the centres, ties in their present order: neighbours
+/// then sit near each other in memory, which a random addition order does not give.
+void order_along_morton_curve(Bed& bed, double cell);
 
 /// `minimizer` settles the bed; its tolerance is the settled bed's residual ratio (F̄ counts
 /// the weights). Fills the die of radius `container.radius` (or the box's footprint) from z = 0 and settles
