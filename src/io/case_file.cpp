@@ -62,7 +62,7 @@ const std::vector<Section>& schema() {
   static const std::vector<Section> sections = {
       {"container", {"shape", "radius", "size", "z_top"}},
       {"particles",
-       {"count", "diameter_min", "diameter_max", "seed", "fill_height", "file"}},
+       {"count", "diameter_min", "diameter_max", "seed", "fill_height", "settle_iterations", "file"}},
       {"material", {"hardness", "bulk_modulus", "alpha", "beta", "porosity", "densification"}},
       {"loading", {"control", "target_solid_fraction", "target_pressure", "increments", "strain_ratio",
                    "adaptive", "min_step", "max_step"}},
@@ -394,11 +394,12 @@ ContainerSpec read_container(const Reader& r) {
 ParticlesSpec read_particles(const Reader& r) {
   ParticlesSpec p;
   if (auto file = r.string("particles", "file")) {
-    for (const char* key : {"count", "diameter_min", "diameter_max"})
+    for (const char* key : {"count", "diameter_min", "diameter_max", "settle_iterations"})
       if (r.has("particles", key))
         r.fail(Reader::full("particles", key), r.written("particles", key),
                "not with particles.file = " + toml_string(*file) +
-                   ": give either a particle file or a fill (count, diameter_min, diameter_max)");
+                   ": give either a particle file or a fill (count, diameter_min, diameter_max, "
+                   "settle_iterations)");
     if (file->empty()) r.fail("particles.file", "\"\"", "a path to a particle CSV file");
     const fs::path folder = fs::path(r.path()).parent_path();
     fs::path resolved = fs::path(*file);
@@ -420,6 +421,7 @@ ParticlesSpec read_particles(const Reader& r) {
                                                 std::numeric_limits<std::int64_t>::max())
                                           .value_or(static_cast<std::int64_t>(p.seed)));
   p.fill_height = r.real("particles", "fill_height", non_negative(), "m", p.fill_height);
+  p.settle_iterations = r.int_value("particles", "settle_iterations", 1, kIntMax, p.settle_iterations);
   return p;
 }
 

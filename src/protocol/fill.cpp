@@ -208,7 +208,7 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
                 << " evaluations, " << summary.seconds << " s";
     if (!summary.settle.converged())
       *o.progress << " (not settled: the compaction starts from this bed; a larger "
-                     "solver.max_iterations gives the settle more evaluations)";
+                     "particles.settle_iterations gives the settle more evaluations)";
     *o.progress << "\n" << std::flush;
   }
   return summary;

@@ -247,6 +247,18 @@ TEST_CASE("case file: every error names the key and the value", "[io][case]") {
                         Contains("particles.count") && Contains("1000") &&
                             Contains("particles.file"));
   }
+  SECTION("a settle budget out of range, or without a fill") {
+    REQUIRE_THROWS_WITH(parse(edit(kCylinder, "seed = 1", "seed = 1\nsettle_iterations = 0")),
+                        Contains("particles.settle_iterations") && Contains("0") &&
+                            Contains(">= 1"));
+    const std::string file_bed =
+        edit(edit(edit(kCylinder, "count = 1000\n", ""), "diameter_min = 0.9e-3\n", ""),
+             "diameter_max = 1.1e-3\n", "file = \"bed.csv\"\n");
+    REQUIRE_NOTHROW(parse(file_bed));
+    REQUIRE_THROWS_WITH(parse(edit(file_bed, "seed = 1", "seed = 1\nsettle_iterations = 100")),
+                        Contains("particles.settle_iterations") && Contains("100") &&
+                            Contains("particles.file"));
+  }
   SECTION("a key of the other shape") {
     REQUIRE_THROWS_WITH(parse(edit(kBox, "[particles]", "radius = 1e-3\n[particles]")),
                         Contains("container.radius") && Contains("0.001") &&
@@ -299,6 +311,8 @@ TEST_CASE("case file: --set overrides apply and appear in the text", "[io][case]
   CHECK(s.loading.increments == 10);
   CHECK(s.output.dir == "out/run 1");
   CHECK(s.particles.fill_height == 0.02);
+  CHECK(s.particles.settle_iterations == 0);  // not given: the settle takes solver.max_iterations
+  CHECK(parse(kCylinder, {"particles.settle_iterations=80000"}).particles.settle_iterations == 80000);
   CHECK_FALSE(s.material.densification);
   CHECK_THAT(s.text, Contains("method = \"fire\"") && Contains("increments = 10") &&
                          Contains("dir = \"out/run 1\"") && Contains("fill_height = 0.02") &&

@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "ets/io/case_file.h"
 #include "ets/protocol/fill.h"
+#include "ets/protocol/initial_bed.h"
 #include "ets/solve/lbfgs.h"
 
 using namespace ets;
@@ -51,6 +53,38 @@ TEST_CASE("settling keeps every granule inside the die", "[protocol][fill]") {
   CHECK_FALSE(t.settle.converged());
   CHECK(cut.str().find("settled: max_iterations") != std::string::npos);
   CHECK(cut.str().find("(not settled:") != std::string::npos);
+}
+
+TEST_CASE("the settle's budget is particles.settle_iterations, apart from the passes'",
+          "[protocol][fill]") {
+  // 40 granules in a 3 mm die: settled within the passes' default budget, not within 5.
+  const std::string text = R"(
+[container]
+shape = "cylinder"
+radius = 1.5e-3
+[particles]
+count = 40
+diameter_min = 0.9e-3
+diameter_max = 1.1e-3
+[material]
+hardness = 50e6
+bulk_modulus = 7e9
+[loading]
+target_solid_fraction = 0.6
+)";
+  const InitialBed settled = make_initial_bed(parse_case(text, "fill.toml", {}));
+  REQUIRE(settled.fill);
+  CHECK(settled.fill->settle.converged());
+  CHECK(settled.fill->settle.evaluations > 5);
+
+  const InitialBed cut = make_initial_bed(parse_case(
+      text, "fill.toml", {"particles.settle_iterations=5", "solver.max_iterations=1000000"}));
+  REQUIRE(cut.fill);
+  CHECK_FALSE(cut.fill->settle.converged());
+  CHECK(cut.fill->settle.termination == Termination::MaxIterations);
+  CHECK(cut.fill->settle.evaluations <= 5);
+  // Only the budget differs: the same granules and the same first draws.
+  CHECK(cut.bed.R0 == settled.bed.R0);
 }
 
 TEST_CASE("the Morton numbering: Z-order of cells, ties kept, a permutation that brings neighbours near",
