@@ -120,7 +120,7 @@ int run_cli(int argc, char** argv) {
   fit_cmd->add_option("--set", fit.sets, "override a case key: section.key=value (repeatable)");
   fit_cmd->add_option("--method", fit.method, "lm (Levenberg–Marquardt, path sensitivities; default) or bobyqa (NLopt, derivative-free)");
   fit_cmd->add_option("--max-runs", fit.max_runs, "simulations of the search (default 40)");
-  fit_cmd->add_option("--xtol", fit.xtol, "stop when a step moves the relative residuals by less than this (default 1e-3)");
+  fit_cmd->add_option("--xtol", fit.xtol, "lm: stop when a step changes every log θ by less than this; bobyqa: when a step moves the relative residuals by less than this (default 1e-3)");
   fit_cmd->add_option("--jobs", fit.jobs, "perturbed paths of the Jacobian run at once (default 0: every core)");
   fit_cmd->add_option("--out", fit.out_dir, "folder for fit.json, fit.png")->required();
 

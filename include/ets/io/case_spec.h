@@ -50,7 +50,7 @@ inline constexpr double kDefaultNeighborSkin = 0.3;
 
 struct SolverSpec {
   Method method = Method::Lbfgs;
-  double tolerance = 1e-6;             ///< residual ratio, (0, 1)
+  double tolerance = 1e-6;             ///< residual ratio, (0, 0.1]
   Stagger stagger = Stagger::Converged;
   double stagger_tol = 1e-6;           ///< largest relative change of P̄ and R in a pass
   int max_passes = 50;                 ///< stagger passes per increment
