@@ -174,6 +174,7 @@ ParticleTable read_particles_csv(const std::string& path) {
                        "must be > 0 (m)");
     table.bed.x.emplace_back(number_at(cx), number_at(cy), number_at(cz));
     table.bed.R0.push_back(R0);
+    table.line.push_back(number);
     if (with_state) {
       table.state.R.push_back(number_at(cR));
       table.state.V.push_back(number_at(cV));

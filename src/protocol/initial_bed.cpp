@@ -68,7 +68,7 @@ InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress) {
         std::ostringstream v;
         v.precision(17);
         v << Vpl[i];
-        throw InputError(spec.particles.file, "V_pl on row " + std::to_string(i + 2), v.str(),
+        throw InputError(spec.particles.file, "line " + std::to_string(table.line[i]) + ", column V_pl", v.str(),
                          "must be in (0, V0] with V0 = 4/3 pi R0^3 (m^3)");
       }
       if (Vpl[i] >= V0 * (1.0 - kReadBack)) {
@@ -87,7 +87,7 @@ InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress) {
     if (out.container.contains(out.bed.x[i])) continue;
     std::ostringstream v;
     v << "(" << out.bed.x[i].x() << ", " << out.bed.x[i].y() << ", " << out.bed.x[i].z() << ")";
-    throw InputError(spec.particles.file, "particle on row " + std::to_string(i + 2), v.str(),
+    throw InputError(spec.particles.file, "line " + std::to_string(table.line[i]) + ", columns x,y,z", v.str(),
                      "the centre must lie inside the container");
   }
   return out;

@@ -126,7 +126,11 @@ TEST_CASE("ets run rejects bad input with exit code 2 and no output folder", "[a
       // Centre at r = 2.55 mm, beyond the die radius of 2 mm.
       {"a particle outside the die", base,
        replaced(kBed, "\n0.5e-3,-0.5e-3,", "\n2.5e-3,-0.5e-3,"), "",
-       {"bed.csv", "row 3", "0.0025"}},
+       {"bed.csv", "line 3, columns x,y,z", "0.0025"}},
+      // The same after a blank line, which the reader skips: the file's line, not the row's.
+      {"a particle outside the die, after a blank line", base,
+       replaced(kBed, "\n0.5e-3,-0.5e-3,", "\n\n2.5e-3,-0.5e-3,"), "",
+       {"bed.csv", "line 4, columns x,y,z", "0.0025"}},
   };
 
   for (const BadInput& bad : cases) {

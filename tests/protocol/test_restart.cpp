@@ -92,6 +92,6 @@ TEST_CASE("a particle file's V_pl is the restart's history, checked against V0",
   CHECK(restarted.Vpl[5] == dense.Vpl[5]);
   CHECK(restarted.Vpl[0] == initial_volume(bed.R0[0]));
   dense.Vpl[2] *= 1.01;  // more than the granule's initial volume
-  CHECK_THROWS_WITH(read_with(dense), Catch::Contains("V_pl on row 4") && Catch::Contains("(0, V0]"));
+  CHECK_THROWS_WITH(read_with(dense), Catch::Contains("line 4, column V_pl") && Catch::Contains("(0, V0]"));
   fs::remove_all(dir);
 }

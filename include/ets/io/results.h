@@ -42,6 +42,7 @@ std::string particles_csv(const Bed& bed, const ParticleState& state);
 struct ParticleTable {
   Bed bed;
   ParticleState state;  ///< empty unless the file has R,V_cell,P,V_pl,filled
+  std::vector<int> line;  ///< the file line of each particle's row (for errors)
 };
 /// Reads a CSV with at least the columns x,y,z,R0 (any order; more columns allowed).
 /// Throws InputError naming the file, line and column on a malformed or non-finite value.
