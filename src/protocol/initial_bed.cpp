@@ -45,9 +45,8 @@ InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress) {
     // Settling starts without contacts, where Newton's quadratic model is empty (Π is linear
     // in a falling particle's height): Newton and auto settle with L-BFGS.
     const Method method = spec.solver.method == Method::Fire ? Method::Fire : Method::Lbfgs;
-    const int budget = spec.particles.settle_iterations > 0 ? spec.particles.settle_iterations
-                                                            : spec.solver.max_iterations;
-    const auto settle = make_minimizer(method, kSettleTolerance, budget);
+    // Its own budget: the poured bed does not depend on the passes' solver.max_iterations.
+    const auto settle = make_minimizer(method, kSettleTolerance, spec.particles.settle_iterations);
     out.container = initial_container(spec.container, spec.container.size.z());
     out.fill = fill_bed(o, spec.material, *settle, out.container, out.bed);
     if (spec.container.z_top > 0.0) out.container.hi.z() = spec.container.z_top;

@@ -311,7 +311,7 @@ TEST_CASE("case file: --set overrides apply and appear in the text", "[io][case]
   CHECK(s.loading.increments == 10);
   CHECK(s.output.dir == "out/run 1");
   CHECK(s.particles.fill_height == 0.02);
-  CHECK(s.particles.settle_iterations == 0);  // not given: the settle takes solver.max_iterations
+  CHECK(s.particles.settle_iterations == 20000);
   CHECK(parse(kCylinder, {"particles.settle_iterations=80000"}).particles.settle_iterations == 80000);
   CHECK_FALSE(s.material.densification);
   CHECK_THAT(s.text, Contains("method = \"fire\"") && Contains("increments = 10") &&

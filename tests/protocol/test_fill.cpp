@@ -77,6 +77,12 @@ target_solid_fraction = 0.6
   CHECK(settled.fill->settle.converged());
   CHECK(settled.fill->settle.evaluations > 5);
 
+  // The passes' budget does not reach the settle: the same bed, bit for bit.
+  const InitialBed few_passes = make_initial_bed(parse_case(text, "fill.toml", {"solver.max_iterations=5"}));
+  REQUIRE(few_passes.fill);
+  CHECK(few_passes.fill->settle.converged());
+  CHECK(few_passes.bed.x == settled.bed.x);
+
   const InitialBed cut = make_initial_bed(parse_case(
       text, "fill.toml", {"particles.settle_iterations=5", "solver.max_iterations=1000000"}));
   REQUIRE(cut.fill);

@@ -30,7 +30,7 @@ struct ParticlesSpec {
   double diameter_max = 0.0;     ///< m
   std::uint64_t seed = 1;        ///< RNG seed of the random sequential addition
   double fill_height = 0.0;      ///< height of the RSA region, m (0: chosen for a 0.3 fill)
-  int settle_iterations = 0;     ///< the settle's budget (0, not given: solver.max_iterations)
+  int settle_iterations = 20000; ///< the settle's evaluation budget, apart from the passes
   // ... or read (absolute path, resolved from the case file's folder):
   std::string file;              ///< CSV with columns x,y,z,R0 (m)
 };
