@@ -57,7 +57,7 @@ TEST_CASE("settling keeps every granule inside the die", "[protocol][fill]") {
 
 TEST_CASE("the settle's budget is particles.settle_iterations, apart from the passes'",
           "[protocol][fill]") {
-  // 40 granules in a 3 mm die: settled within the passes' default budget, not within 5.
+  // 40 granules in a 3 mm die: settled within the default budget, not within 5.
   const std::string text = R"(
 [container]
 shape = "cylinder"
