@@ -327,7 +327,7 @@ class IncrementSolver {
                          force_floor(options_.tolerance) * fallback_force()};
       data.cap_fast_path = options_.cap_fast_path;
       // Set from the start of the pass (pass_forcing); a lagged increment's one pass is its
-      // answer and is solved to the tolerance.
+      // answer and is solved to the minimiser's tolerance (tolerance/2).
       double pass_tolerance = lagged ? minimizer_.tolerance() : 0.0;
       MinimizerSummary s =
           minimise(minimizer_, data, bed, container, punch_force, pass, a.row, pass_tolerance, list);

@@ -34,8 +34,8 @@ struct LoadSteppingOptions {
   Vec3 strain_ratio = Vec3(0, 0, 1);   ///< box: relative shrink rates of x, y, z (>= 0)
   double tolerance = 1e-6;             ///< residual ratio of an accepted increment
   /// Converged: passes and updates until §7's test. Lagged: one pass with the state of the
-  /// last increment's update, solved to the tolerance (no pass forcing, no volume feedback),
-  /// then one update (ets-model.md §7 to the letter).
+  /// last increment's update, solved to the minimiser's tolerance (tolerance/2; no pass
+  /// forcing, no volume feedback), then one update (ets-model.md §7 to the letter).
   Stagger stagger = Stagger::Converged;
   double stagger_tol = 1e-6;           ///< largest relative change of P̄ and R in the last pass
   int max_passes = 50;                 ///< stagger passes before an increment counts as failed
