@@ -62,7 +62,8 @@ const std::vector<Section>& schema() {
   static const std::vector<Section> sections = {
       {"container", {"shape", "radius", "size", "z_top"}},
       {"particles",
-       {"count", "diameter_min", "diameter_max", "seed", "fill_height", "settle_iterations", "file"}},
+       {"count", "diameter_min", "diameter_max", "seed", "fill_height", "settle_iterations", "level",
+        "file"}},
       {"material", {"hardness", "bulk_modulus", "alpha", "beta", "porosity", "densification"}},
       {"loading", {"control", "target_solid_fraction", "target_pressure", "increments", "strain_ratio",
                    "adaptive", "min_step", "max_step"}},
@@ -394,12 +395,12 @@ ContainerSpec read_container(const Reader& r) {
 ParticlesSpec read_particles(const Reader& r) {
   ParticlesSpec p;
   if (auto file = r.string("particles", "file")) {
-    for (const char* key : {"count", "diameter_min", "diameter_max", "settle_iterations"})
+    for (const char* key : {"count", "diameter_min", "diameter_max", "settle_iterations", "level"})
       if (r.has("particles", key))
         r.fail(Reader::full("particles", key), r.written("particles", key),
                "not with particles.file = " + toml_string(*file) +
                    ": give either a particle file or a fill (count, diameter_min, diameter_max, "
-                   "settle_iterations)");
+                   "settle_iterations, level)");
     if (file->empty()) r.fail("particles.file", "\"\"", "a path to a particle CSV file");
     const fs::path folder = fs::path(r.path()).parent_path();
     fs::path resolved = fs::path(*file);
@@ -422,6 +423,7 @@ ParticlesSpec read_particles(const Reader& r) {
                                           .value_or(static_cast<std::int64_t>(p.seed)));
   p.fill_height = r.real("particles", "fill_height", non_negative(), "m", p.fill_height);
   p.settle_iterations = r.int_value("particles", "settle_iterations", 1, kIntMax, p.settle_iterations);
+  p.level = r.boolean("particles", "level").value_or(p.level);
   return p;
 }
 

@@ -25,11 +25,11 @@ constexpr double kPunchStep = 1e-6;
 EquilibriumObjective::EquilibriumObjective(const PotentialData& data,
                                            const std::vector<Vec3>& x0, double length,
                                            double fallback_force, double punch_force,
-                                           NeighborList* neighbors)
+                                           NeighborList* neighbors, double punch_scale)
     : data_(data), container_(*data.container), n_(static_cast<int>(data.R->size())),
-      length_(length), punch_force_(punch_force), z_start_(data.container->hi.z()),
-      list_(neighbors) {
-  assert(length > 0.0 && fallback_force > 0.0 && punch_force >= 0.0);
+      length_(length), punch_length_(length * punch_scale), punch_force_(punch_force),
+      z_start_(data.container->hi.z()), list_(neighbors) {
+  assert(length > 0.0 && fallback_force > 0.0 && punch_force >= 0.0 && punch_scale > 0.0);
   data_.container = &container_;
   const auto start = std::chrono::steady_clock::now();
   if (list_) {
@@ -48,7 +48,7 @@ EquilibriumObjective::EquilibriumObjective(const PotentialData& data,
 Eigen::VectorXd EquilibriumObjective::to_scaled(const std::vector<Vec3>& x) const {
   Eigen::VectorXd u(size());
   for (int i = 0; i < n_; ++i) u.segment<3>(3 * i) = x[i] / length_;
-  if (punch_force_ > 0.0) u[3 * n_] = z_start_ / length_;
+  if (punch_force_ > 0.0) u[3 * n_] = z_start_ / punch_length_;
   return u;
 }
 
@@ -60,7 +60,7 @@ std::vector<Vec3> EquilibriumObjective::to_positions(const Eigen::VectorXd& u) c
 
 Container EquilibriumObjective::container_at(const Eigen::VectorXd& u) const {
   Container c = container_;
-  if (punch_force_ > 0.0) c.hi.z() = u[3 * n_] * length_;
+  if (punch_force_ > 0.0) c.hi.z() = u[3 * n_] * punch_length_;
   return c;
 }
 
@@ -83,7 +83,7 @@ double EquilibriumObjective::residual_ratio(const PotentialResult& r) const {
 
 PotentialResult EquilibriumObjective::evaluate_at(const Eigen::VectorXd& u) {
   set_positions(u);
-  if (punch_force_ > 0.0) container_.hi.z() = u[3 * n_] * length_;
+  if (punch_force_ > 0.0) container_.hi.z() = u[3 * n_] * punch_length_;
   return evaluate_potential(data_, x_);
 }
 
@@ -103,7 +103,8 @@ Evaluation EquilibriumObjective::evaluate(const Eigen::VectorXd& u, Eigen::Vecto
     if (punch_force_ > 0.0) {
       // The constant −F·z_start keeps the added term as small as the punch's travel.
       const double z = container_.hi.z();
-      gradient[3 * n_] = (punch_force_ - r.wall_force[static_cast<int>(Wall::Top)]) / force_scale_;
+      gradient[3 * n_] = (punch_force_ - r.wall_force[static_cast<int>(Wall::Top)]) *
+                         (punch_length_ / length_) / force_scale_;
       e.energy += punch_force_ * (z - z_start_) / (force_scale_ * length_);
     }
   }
@@ -114,7 +115,7 @@ Evaluation EquilibriumObjective::evaluate(const Eigen::VectorXd& u, Eigen::Vecto
 
 bool EquilibriumObjective::hessian(const Eigen::VectorXd& u, Eigen::SparseMatrix<double>& H) {
   const auto start = std::chrono::steady_clock::now();
-  if (punch_force_ > 0.0) container_.hi.z() = u[3 * n_] * length_;
+  if (punch_force_ > 0.0) container_.hi.z() = u[3 * n_] * punch_length_;
   set_positions(u);
   const StiffnessResult k = stiffness_matrix(data_, x_);
   ++hessians_;
@@ -126,10 +127,11 @@ bool EquilibriumObjective::hessian(const Eigen::VectorXd& u, Eigen::SparseMatrix
     up[m] += kPunchStep;
     down[m] -= kPunchStep;
     const PotentialResult a = evaluate_at(up), b = evaluate_at(down);
-    container_.hi.z() = u[m] * length_;
+    container_.hi.z() = u[m] * punch_length_;
     ok = a.valid && b.valid;
     if (ok) {
-      const double dz = 2.0 * kPunchStep * length_;
+      const double dz = 2.0 * kPunchStep * punch_length_;
+      const double s = punch_length_ / length_;  // ∂Z/∂u_Z over ∂x/∂u_x
       std::vector<Eigen::Triplet<double>> t;
       t.reserve(k.K.nonZeros() + 2 * m + 1);
       for (int c = 0; c < k.K.outerSize(); ++c)
@@ -137,14 +139,14 @@ bool EquilibriumObjective::hessian(const Eigen::VectorXd& u, Eigen::SparseMatrix
           t.emplace_back(it.row(), it.col(), it.value());
       for (int i = 0; i < n_; ++i)
         for (int d = 0; d < 3; ++d) {
-          const double v = -(a.force[i][d] - b.force[i][d]) / dz;
+          const double v = -s * (a.force[i][d] - b.force[i][d]) / dz;
           if (v != 0.0) {
             t.emplace_back(3 * i + d, m, v);
             t.emplace_back(m, 3 * i + d, v);
           }
         }
       const int top = static_cast<int>(Wall::Top);
-      t.emplace_back(m, m, -(a.wall_force[top] - b.wall_force[top]) / dz);
+      t.emplace_back(m, m, -s * s * (a.wall_force[top] - b.wall_force[top]) / dz);
       Eigen::SparseMatrix<double> K(m + 1, m + 1);
       K.setFromTriplets(t.begin(), t.end());
       H = K * (length_ / force_scale_);

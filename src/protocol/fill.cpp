@@ -33,6 +33,13 @@ constexpr double kSettleWeight = 1e-3;
 // bed whose forces all tend to zero has no residual ratio that can fall.
 constexpr double kSettleShrink = 1e-3;
 
+// A levelled fill's punch touches about one layer, m = A/(π R̄0²) granules, so it is about m/6
+// times stiffer than a granule on its ~6 contacts (a frictionless packing is isostatic). Its
+// variable is scaled by sqrt(6/m) to the granules' curvature: unscaled, L-BFGS's first steps
+// drove it through the top layer (a non-finite point after 12 evaluations at 2000 granules),
+// and with the scale fixed at 1 it cycled (residual ratio 1.9 after 20 000; numerics.md, *Fill*).
+constexpr double kGranuleContacts = 6.0;
+
 // A settling progress line this often, s (FillOptions::progress).
 constexpr double kSettleProgressSeconds = 10.0;
 
@@ -184,11 +191,21 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
     R[i] = bed.R0[i] * std::cbrt(1.0 - material.hardness / material.bulk_modulus) * (1.0 - kSettleShrink);
     weight[i] = Vec3(0, 0, -mean_weight * std::pow(bed.R0[i] / mean_R0, 3));
   }
+  // A levelled fill also presses the upper punch, started on the highest granule, with the
+  // settling weight of a mean granule over its cross-section, and solves for its height.
+  double punch_force = 0.0, punch_scale = 1.0;
+  if (o.level) {
+    open.hi.z() = 0.0;
+    for (int i = 0; i < bed.size(); ++i) open.hi.z() = std::max(open.hi.z(), bed.x[i].z() + bed.R0[i]);
+    const double layer = container.punch_area() / (M_PI * mean_R0 * mean_R0);
+    punch_force = layer * mean_weight;
+    punch_scale = std::sqrt(kGranuleContacts / std::max(layer, kGranuleContacts));
+  }
   const PotentialData data{&open, &bed.R0, &R, &P, &weight};
   std::optional<NeighborList> neighbors;
   if (o.neighbor_skin > 0.0) neighbors.emplace(o.neighbor_skin * mean_R0);
-  EquilibriumObjective objective(data, bed.x, mean_R0, mean_weight, 0.0,
-                                 neighbors ? &*neighbors : nullptr);
+  EquilibriumObjective objective(data, bed.x, mean_R0, mean_weight, punch_force,
+                                 neighbors ? &*neighbors : nullptr, punch_scale);
   Eigen::VectorXd u = objective.to_scaled(bed.x);
   summary.settle = minimize_showing_progress(
       minimizer, objective, u, minimizer.tolerance(), o.progress,
@@ -202,7 +219,8 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
   container.hi.z() = top;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (o.progress) {
-    *o.progress << "ets: filled " << bed.size() << " granules, settled: "
+    *o.progress << "ets: filled " << bed.size() << " granules" << (o.level ? ", levelled" : "")
+                << ", settled: "
                 << to_string(summary.settle.termination) << ", residual ratio "
                 << summary.settle.residual_ratio << " after " << summary.settle.evaluations
                 << " evaluations, " << summary.seconds << " s";

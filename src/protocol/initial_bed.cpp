@@ -41,6 +41,7 @@ InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress) {
     o.diameter_max = spec.particles.diameter_max;
     o.seed = spec.particles.seed;
     o.height = spec.particles.fill_height;
+    o.level = spec.particles.level;
     o.progress = progress;
     // Settling starts without contacts, where Newton's quadratic model is empty (Π is linear
     // in a falling particle's height): Newton and auto settle with L-BFGS.

@@ -258,6 +258,10 @@ TEST_CASE("case file: every error names the key and the value", "[io][case]") {
     REQUIRE_THROWS_WITH(parse(edit(file_bed, "seed = 1", "seed = 1\nsettle_iterations = 100")),
                         Contains("particles.settle_iterations") && Contains("100") &&
                             Contains("particles.file"));
+    REQUIRE_THROWS_WITH(parse(edit(file_bed, "seed = 1", "seed = 1\nlevel = true")),
+                        Contains("particles.level") && Contains("true") && Contains("particles.file"));
+    REQUIRE_THROWS_WITH(parse(edit(kCylinder, "seed = 1", "seed = 1\nlevel = 1")),
+                        Contains("particles.level") && Contains("1"));
   }
   SECTION("a key of the other shape") {
     REQUIRE_THROWS_WITH(parse(edit(kBox, "[particles]", "radius = 1e-3\n[particles]")),
@@ -313,6 +317,8 @@ TEST_CASE("case file: --set overrides apply and appear in the text", "[io][case]
   CHECK(s.particles.fill_height == 0.02);
   CHECK(s.particles.settle_iterations == 20000);
   CHECK(parse(kCylinder, {"particles.settle_iterations=80000"}).particles.settle_iterations == 80000);
+  CHECK_FALSE(s.particles.level);
+  CHECK(parse(kCylinder, {"particles.level=true"}).particles.level);
   CHECK_FALSE(s.material.densification);
   CHECK_THAT(s.text, Contains("method = \"fire\"") && Contains("increments = 10") &&
                          Contains("dir = \"out/run 1\"") && Contains("fill_height = 0.02") &&

@@ -65,6 +65,31 @@ TEST_CASE("force control: the punch variable balances F_target against the top f
         Approx(std::max(r.residual_ratio, 0.07 * F_top / r.mean_force)).epsilon(1e-12));
 }
 
+TEST_CASE("force control: a scaled punch variable is the same punch", "[mechanics][objective]") {
+  // punch_scale s: u_Z = Ztop/(s·L), so the gradient's punch entry is s times the unscaled one
+  // at the same point, and energy and residual are the same; differences check the rest.
+  const test::Scene s = test::lattice_scene(1.0, 31);
+  const PotentialResult r = evaluate_potential(s.data(), s.bed.x);
+  const double target = 1.7 * r.wall_force[static_cast<int>(Wall::Top)];
+  constexpr double kScale = 0.3;
+  EquilibriumObjective plain(s.data(), s.bed.x, 1.0, 1.0, target);
+  EquilibriumObjective scaled(s.data(), s.bed.x, 1.0, 1.0, target, nullptr, kScale);
+  Eigen::VectorXd u = scaled.to_scaled(s.bed.x), u1 = plain.to_scaled(s.bed.x);
+  const Eigen::Index m = u.size() - 1;
+  CHECK(u[m] == Approx(s.container.hi.z() / kScale).epsilon(1e-15));
+  u[m] -= 0.01;  // the punch moved down by 0.003: both objectives at that point
+  u1[m] -= 0.01 * kScale;
+  CHECK(scaled.container_at(u).hi.z() == Approx(plain.container_at(u1).hi.z()).epsilon(1e-15));
+  Eigen::VectorXd g, g1;
+  const Evaluation e = scaled.evaluate(u, g), e1 = plain.evaluate(u1, g1);
+  CHECK(e.energy == Approx(e1.energy).epsilon(1e-12));
+  CHECK(e.residual_ratio == Approx(e1.residual_ratio).epsilon(1e-12));
+  CHECK(g.head(m).isApprox(g1.head(m), 1e-12));
+  CHECK(g[m] == Approx(kScale * g1[m]).epsilon(1e-12));
+  CHECK(g[m] != Approx(g1[m]).epsilon(0.1));  // the scale shows
+  check_objective(scaled, u);
+}
+
 TEST_CASE("force control: the objective is exact with impinged balls", "[mechanics][objective]") {
   const test::Scene s = test::lattice_scene(1.3, 37);
   const PotentialResult r = evaluate_potential(s.data(), s.bed.x);

@@ -93,6 +93,49 @@ target_solid_fraction = 0.6
   CHECK(cut.bed.R0 == settled.bed.R0);
 }
 
+TEST_CASE("a levelled fill settles under the punch: a flat top, the punch balanced",
+          "[protocol][fill]") {
+  const std::string text = R"(
+[container]
+shape = "cylinder"
+radius = 2.5e-3
+[particles]
+count = 120
+diameter_min = 0.9e-3
+diameter_max = 1.1e-3
+[material]
+hardness = 50e6
+bulk_modulus = 7e9
+[loading]
+target_solid_fraction = 0.6
+)";
+  std::ostringstream poured_line, levelled_line;
+  const InitialBed poured = make_initial_bed(parse_case(text, "fill.toml", {}), &poured_line);
+  const InitialBed levelled =
+      make_initial_bed(parse_case(text, "fill.toml", {"particles.level=true"}), &levelled_line);
+  REQUIRE(poured.fill);
+  REQUIRE(levelled.fill);
+  CHECK(poured.fill->settle.converged());
+  CHECK(levelled.fill->settle.converged());  // its residual counts the punch's imbalance
+  CHECK(levelled_line.str().find("ets: filled 120 granules, levelled, settled: converged") !=
+        std::string::npos);
+  CHECK(poured_line.str().find("levelled") == std::string::npos);
+  CHECK(levelled.bed.R0 == poured.bed.R0);  // the same addition
+  for (const Vec3& x : levelled.bed.x) CHECK(levelled.container.contains(x));
+  // Granules whose top lies within 2 % of a radius of the bed's top.
+  const auto at_top = [](const InitialBed& b) {
+    int n = 0;
+    for (int i = 0; i < b.bed.size(); ++i) n += b.bed.x[i].z() + b.bed.R0[i] >= b.container.hi.z() - 1e-5;
+    return n;
+  };
+  const auto height = [](const InitialBed& b) { return b.container.hi.z(); };
+  INFO("granules at the top: poured " << at_top(poured) << ", levelled " << at_top(levelled)
+       << "; top " << height(poured) << " / " << height(levelled));
+  CHECK(at_top(levelled) >= 3);
+  CHECK(at_top(levelled) > at_top(poured));
+  CHECK(height(levelled) < height(poured));
+}
+
 TEST_CASE("the Morton numbering: Z-order of cells, ties kept, a permutation that brings neighbours near",
           "[protocol][fill]") {
   // Eight cells of a 2×2×2 block, given in reverse: x is the lowest bit of the code, then y, z.

@@ -31,6 +31,7 @@ struct ParticlesSpec {
   std::uint64_t seed = 1;        ///< RNG seed of the random sequential addition
   double fill_height = 0.0;      ///< height of the RSA region, m (0: chosen for a 0.3 fill)
   int settle_iterations = 20000; ///< the settle's evaluation budget, apart from the passes
+  bool level = false;            ///< settle under the upper punch too (a flat top; fill.h)
   // ... or read (absolute path, resolved from the case file's folder):
   std::string file;              ///< CSV with columns x,y,z,R0 (m)
 };

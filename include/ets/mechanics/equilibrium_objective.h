@@ -31,9 +31,12 @@ class EquilibriumObjective : public Objective {
   /// of an increment share it) from which the contacts come, rebuilt only when the particles
   /// have moved or the cutoffs grown far enough (neighbor_list.h); null: a neighbour grid per
   /// evaluation.
+  /// `punch_scale` s > 0: the punch's variable is Ztop / (s·L). A punch on m contacts is about
+  /// m/6 times stiffer than a granule on its ~6; s = sqrt(6/m) gives both the same curvature,
+  /// which a first-order minimiser needs (the settle's punch, fill.cpp). 1: the particles' L.
   EquilibriumObjective(const PotentialData& data, const std::vector<Vec3>& x0, double length,
                        double fallback_force, double punch_force = 0.0,
-                       NeighborList* neighbors = nullptr);
+                       NeighborList* neighbors = nullptr, double punch_scale = 1.0);
   // data_ points into this object (its container): not copyable.
   EquilibriumObjective(const EquilibriumObjective&) = delete;
   EquilibriumObjective& operator=(const EquilibriumObjective&) = delete;
@@ -71,7 +74,7 @@ class EquilibriumObjective : public Objective {
   PotentialData data_;
   Container container_;  // data_.container points here; its top moves with u under force control
   int n_;
-  double length_, force_scale_, punch_force_, z_start_, start_residual_ratio_;
+  double length_, punch_length_, force_scale_, punch_force_, z_start_, start_residual_ratio_;
   int evaluations_ = 0, hessians_ = 0;
   double seconds_ = 0.0;
   std::vector<Vec3> x_;

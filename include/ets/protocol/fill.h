@@ -26,6 +26,9 @@ struct FillOptions {
   std::uint64_t seed = 1;        ///< RNG seed (the fill is reproducible across platforms)
   double height = 0.0;           ///< height of the addition region, m; 0: a 0.3 fill
   double neighbor_skin = 0.0;    ///< the settling's Verlet-list skin / mean R0 (0: none)
+  /// Settle under the upper punch too, pressed with the settling weight of a mean granule over
+  /// its cross-section: the bed's top comes out flat, as a die filled and tamped.
+  bool level = false;
   std::ostream* progress = nullptr;  ///< a settling progress line every 10 s goes here (null: none)
 };
 
@@ -43,7 +46,8 @@ void order_along_morton_curve(Bed& bed, double cell);
 
 /// `minimizer` settles the bed; its tolerance is the settled bed's residual ratio (F̄ counts
 /// the weights). Fills the die of radius `container.radius` (or the box's footprint) from z = 0 and settles
-/// it. `container`'s top is ignored and returned as the top of the bed, max(z + R0). Throws
+/// it. `container`'s top is ignored and returned as the top of the bed, max(z + R0) (levelled:
+/// the top of the granules under the settled punch). Throws
 /// InputError (key particles.count) when the spheres cannot be placed.
 FillSummary fill_bed(const FillOptions& options, const Material& material,
                      const Minimizer& minimizer, Container& container, Bed& bed);
