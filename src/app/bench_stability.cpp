@@ -19,12 +19,13 @@ namespace fs = std::filesystem;
 struct Draw {
   double h_over_k, alpha, beta, size_ratio, target;
   bool densification;
+  bool level = false;  // a levelled fill (particles.level)
   int increments;
   std::string method;
 };
 
 // H/κ log-uniform in [1e-4, 0.1]; α, β, size ratio, densification and method from their sets;
-// increments uniform in [10, max]; the target uniform in [0.6, 0.98].
+// increments uniform in [10, max]; the target uniform in [0.6, 0.98]. (`level` is set by the caller.)
 Draw draw(std::mt19937_64& rng, int max_increments) {
   auto pick = [&](auto const& set) { return set[std::uniform_int_distribution<std::size_t>(0, set.size() - 1)(rng)]; };
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -46,7 +47,8 @@ std::string case_text(const Draw& d, int particles, std::uint64_t seed, double m
   t.precision(17);
   t << "[container]\nshape = \"cylinder\"\nradius = " << 2.0 * d_max * std::cbrt(particles / 30.0)
     << "\n[particles]\ncount = " << particles << "\ndiameter_min = " << d_max / d.size_ratio
-    << "\ndiameter_max = " << d_max << "\nseed = " << seed << "\n[material]\nhardness = " << hardness
+    << "\ndiameter_max = " << d_max << "\nseed = " << seed << "\nlevel = " << (d.level ? "true" : "false")
+    << "\n[material]\nhardness = " << hardness
     << "\nbulk_modulus = " << hardness / d.h_over_k << "\nalpha = " << d.alpha << "\nbeta = " << d.beta
     << "\nporosity = " << (d.densification ? 0.25 : 0.0)
     << "\ndensification = " << (d.densification ? "true" : "false")
@@ -89,8 +91,11 @@ StabilityReport run_stability(const StabilityOptions& o, std::ostream& out) {
   StabilityReport report;
   std::map<std::string, Tally> regions;
   for (int r = 0; r < o.runs; ++r) {
-    const Draw d = draw(rng, o.max_increments);
+    Draw d = draw(rng, o.max_increments);
     const std::uint64_t bed_seed = rng();
+    // From a bit the bed's seed (taken mod 1e9+7) leaves alone, so that the other draws, and
+    // every unlevelled run, are those of the sweeps before particles.level.
+    d.level = (bed_seed >> 63) != 0;
     const std::string text = case_text(d, o.particles, bed_seed % 1000000007u, o.max_seconds);
     char name[32];
     std::snprintf(name, sizeof name, "run_%03d", r);
@@ -137,11 +142,13 @@ StabilityReport run_stability(const StabilityOptions& o, std::ostream& out) {
     hk << "H/kappa 1e" << static_cast<int>(std::floor(std::log10(d.h_over_k)));
     for (const std::string& key : {"method " + d.method, std::string(d.densification ? "densification on" : "densification off"),
                                    "size ratio " + std::to_string(static_cast<int>(d.size_ratio)), hk.str(),
+                                   std::string(d.level ? "level on" : "level off"),
                                    std::string(d.target > 0.9 ? "target > 0.9" : "target <= 0.9")})
       count(regions[key]);
     out << name << ": " << outcome << "  (" << d.method << ", H/kappa " << d.h_over_k << ", alpha "
         << d.alpha << ", beta " << d.beta << ", ratio " << d.size_ratio << ", densification "
-        << (d.densification ? "on" : "off") << ", " << d.increments << " increments, target "
+        << (d.densification ? "on" : "off") << ", level " << (d.level ? "on" : "off") << ", "
+        << d.increments << " increments, target "
         << d.target << ")" << (detail.empty() ? "" : "  " + detail) << "\n" << std::flush;
   }
   out << "region: converged / reported / failures\n";

@@ -35,9 +35,9 @@ constexpr double kSettleShrink = 1e-3;
 
 // A levelled fill's punch touches about one layer, m = A/(π R̄0²) granules, so it is about m/6
 // times stiffer than a granule on its ~6 contacts (a frictionless packing is isostatic). Its
-// variable is scaled by sqrt(6/m) to the granules' curvature: unscaled, L-BFGS's first steps
-// drove it through the top layer (a non-finite point after 12 evaluations at 2000 granules),
-// and with the scale fixed at 1 it cycled (residual ratio 1.9 after 20 000; numerics.md, *Fill*).
+// variable is scaled by sqrt(6/m) to the granules' curvature. Unscaled (2000 granules, m ≈ 160,
+// a punch of 100 granule weights), the settle ran out of its 20 000 evaluations at residual
+// ratio 1.9; scaled, it settled in 11 799 (numerics.md, *Fill*).
 constexpr double kGranuleContacts = 6.0;
 
 // A settling progress line this often, s (FillOptions::progress).
