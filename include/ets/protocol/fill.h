@@ -1,6 +1,7 @@
 #pragma once
 // The poured bed: random sequential addition of non-overlapping spheres in the container,
-// then settling under gravity by minimising gravity + Π with P̄ = H̄ (no time integration).
+// then settling under gravity (levelled: under the upper punch too) by minimising gravity + Π
+// with P̄ = H̄ (no time integration).
 // The settling weights are numerical (see fill.cpp): equal densities, magnitude chosen for
 // conditioning, so the poured packing does not depend on a density or g.
 #include <cstdint>
