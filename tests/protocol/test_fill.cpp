@@ -16,6 +16,18 @@
 
 using namespace ets;
 
+namespace {
+
+// A fill of `count` granules (0.9–1.1 mm) in a die of radius `radius` (m), H̄ 50 MPa, κ 7 GPa.
+std::string die_fill_case(const std::string& radius, int count) {
+  return "[container]\nshape = \"cylinder\"\nradius = " + radius + "\n[particles]\ncount = " +
+         std::to_string(count) +
+         "\ndiameter_min = 0.9e-3\ndiameter_max = 1.1e-3\n[material]\nhardness = 50e6\n"
+         "bulk_modulus = 7e9\n[loading]\ntarget_solid_fraction = 0.6\n";
+}
+
+}  // namespace
+
 TEST_CASE("settling keeps every granule inside the die", "[protocol][fill]") {
   FillOptions o;
   o.count = 25;
@@ -58,20 +70,7 @@ TEST_CASE("settling keeps every granule inside the die", "[protocol][fill]") {
 TEST_CASE("the settle's budget is particles.settle_iterations, apart from the passes'",
           "[protocol][fill]") {
   // 40 granules in a 3 mm die: settled within the default budget, not within 5.
-  const std::string text = R"(
-[container]
-shape = "cylinder"
-radius = 1.5e-3
-[particles]
-count = 40
-diameter_min = 0.9e-3
-diameter_max = 1.1e-3
-[material]
-hardness = 50e6
-bulk_modulus = 7e9
-[loading]
-target_solid_fraction = 0.6
-)";
+  const std::string text = die_fill_case("1.5e-3", 40);
   const InitialBed settled = make_initial_bed(parse_case(text, "fill.toml", {}));
   REQUIRE(settled.fill);
   CHECK(settled.fill->settle.converged());
@@ -95,20 +94,7 @@ target_solid_fraction = 0.6
 
 TEST_CASE("a levelled fill settles under the punch: a flat top, the punch balanced",
           "[protocol][fill]") {
-  const std::string text = R"(
-[container]
-shape = "cylinder"
-radius = 2.5e-3
-[particles]
-count = 120
-diameter_min = 0.9e-3
-diameter_max = 1.1e-3
-[material]
-hardness = 50e6
-bulk_modulus = 7e9
-[loading]
-target_solid_fraction = 0.6
-)";
+  const std::string text = die_fill_case("2.5e-3", 120);
   std::ostringstream poured_line, levelled_line;
   const InitialBed poured = make_initial_bed(parse_case(text, "fill.toml", {}), &poured_line);
   const InitialBed levelled =
