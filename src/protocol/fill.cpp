@@ -195,8 +195,7 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
   // settling weight of a mean granule over its cross-section, and solves for its height.
   double punch_force = 0.0, punch_scale = 1.0;
   if (o.level) {
-    open.hi.z() = 0.0;
-    for (int i = 0; i < bed.size(); ++i) open.hi.z() = std::max(open.hi.z(), bed.x[i].z() + bed.R0[i]);
+    open.hi.z() = top_of(bed);
     const double layer = container.punch_area() / (M_PI * mean_R0 * mean_R0);
     punch_force = layer * mean_weight;
     punch_scale = std::sqrt(kGranuleContacts / std::max(layer, kGranuleContacts));
@@ -213,10 +212,8 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
   bed.x = objective.to_positions(u);
   if (morton) order_along_morton_curve(bed, o.diameter_max);
 
-  double top = 0.0;
-  for (int i = 0; i < bed.size(); ++i) top = std::max(top, bed.x[i].z() + bed.R0[i]);
   container.lo.z() = 0.0;
-  container.hi.z() = top;
+  container.hi.z() = top_of(bed);
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (o.progress) {
     *o.progress << "ets: filled " << bed.size() << " granules" << (o.level ? ", levelled" : "")

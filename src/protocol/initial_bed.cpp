@@ -17,12 +17,6 @@ namespace {
 // increment, which is solved to the case tolerance.
 constexpr double kSettleTolerance = 1e-3;
 
-double top_of(const Bed& bed) {
-  double top = 0.0;
-  for (int i = 0; i < bed.size(); ++i) top = std::max(top, bed.x[i].z() + bed.R0[i]);
-  return top;
-}
-
 }  // namespace
 
 Container initial_container(const ContainerSpec& spec, double z_top) {

@@ -1,5 +1,6 @@
 #pragma once
 // The particles: positions and initial radii (the bed), and the model state of each particle.
+#include <algorithm>
 #include <vector>
 
 #include "ets/geometry/plane.h"
@@ -12,6 +13,13 @@ struct Bed {
   std::vector<double> R0;
   int size() const { return static_cast<int>(x.size()); }
 };
+
+/// The height of the bed's highest point at its initial radii, max_i (z_i + R0_i) (0 when empty), m.
+inline double top_of(const Bed& bed) {
+  double top = 0.0;
+  for (int i = 0; i < bed.size(); ++i) top = std::max(top, bed.x[i].z() + bed.R0[i]);
+  return top;
+}
 
 /// Per-particle state of the ETS model (ets-model.md §§2–4). Frozen within a minimisation
 /// pass; updated between passes (state_update.h).
