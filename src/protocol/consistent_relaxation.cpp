@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cassert>
-#include <chrono>
 #include <limits>
 
 #include "ets/protocol/consistent_forces.h"
+#include "ets/solve/deadline_objective.h"
 #include "ets/solve/fire.h"
 #include "ets/solve/progress_objective.h"
 
@@ -20,26 +20,18 @@ constexpr double kDtInitial = 0.03;
 // F holds next to a filling granule (numerics.md, "Where the stagger and Newton stop").
 constexpr double kMaxStep = 5e-3;
 
-using Clock = std::chrono::steady_clock;
-
-// Thrown by the objective once the relaxation's time is up; FIRE lets it through.
-struct TimeUp {};
-
 // F as an Objective for FIRE, which uses forces only: the gradient is −F, the energy a
 // constant 0 (F has no potential; FIRE reads the energy only to test it is finite). The state
 // of the last valid evaluation is kept: FIRE returns that point on every termination.
 class ConsistentObjective : public Objective {
  public:
   ConsistentObjective(ScaledConsistentForces& forces, const ParticleState& start,
-                      double max_seconds, ConsistentRelaxationSummary& summary)
-      : forces_(forces), max_seconds_(max_seconds), state_(start), summary_(summary) {}
+                      ConsistentRelaxationSummary& summary)
+      : forces_(forces), state_(start), summary_(summary) {}
 
   Eigen::Index size() const override { return 3 * static_cast<Eigen::Index>(forces_.bed().size()); }
 
   Evaluation evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) override {
-    if (max_seconds_ > 0.0 &&
-        std::chrono::duration<double>(Clock::now() - start_).count() > max_seconds_)
-      throw TimeUp{};
     Evaluation e;
     Eigen::VectorXd F;
     if (!forces_.evaluate(z, state_, F, e.residual_ratio)) {
@@ -57,8 +49,6 @@ class ConsistentObjective : public Objective {
 
  private:
   ScaledConsistentForces& forces_;
-  double max_seconds_;
-  Clock::time_point start_ = Clock::now();
   ParticleState state_;
   bool any_valid_ = false;
   ConsistentRelaxationSummary& summary_;
@@ -77,7 +67,9 @@ ConsistentRelaxationSummary relax_consistent(Bed& bed, const Container& containe
   summary.start_residual_ratio = std::numeric_limits<double>::infinity();
   ScaledConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor,
                                 o.local_cells, o.cell_topology);
-  ConsistentObjective objective(forces, state, o.max_seconds, summary);
+  ConsistentObjective objective(forces, state, summary);
+  DeadlineObjective bounded(objective,
+                            deadline_after(DeadlineObjective::Clock::now(), o.max_seconds));
   // The counts of the state updates, however FIRE ends.
   auto count = [&] {
     summary.state_updates = forces.state_updates();
@@ -97,7 +89,7 @@ ConsistentRelaxationSummary relax_consistent(Bed& bed, const Container& containe
   MinimizerSummary s;
   try {
     s = minimize_showing_progress(
-        minimizer, objective, z, o.target, o.progress,
+        minimizer, bounded, z, o.target, o.progress,
         [&] { return "ets:   consistent relaxation of " + std::to_string(bed.size()) + " granules"; },
         o.progress_seconds);
   } catch (const TimeUp&) {

@@ -16,6 +16,7 @@
 #include "ets/protocol/consistent_relaxation.h"
 #include "ets/protocol/state_update.h"
 #include "ets/protocol/warm_start.h"
+#include "ets/solve/deadline_objective.h"
 #include "ets/solve/progress_objective.h"
 
 namespace ets {
@@ -219,7 +220,8 @@ class IncrementSolver {
   IncrementSolver(const Material& m, const Minimizer& minimizer, const Minimizer* polish,
                   const LoadSteppingOptions& o, const Totals& totals, CompactionSummary& summary)
       : material_(m), minimizer_(minimizer), polish_(polish), options_(o), totals_(totals),
-        summary_(summary), start_(Clock::now()) {}
+        summary_(summary), start_(Clock::now()),
+        deadline_(deadline_after(start_, o.max_seconds)) {}
 
   /// `loaded`: the bed carried load at the last converged increment. The volume feedback
   /// (potential.h) is used only then, and only by the converged stagger: in a loose bed at
@@ -321,6 +323,9 @@ class IncrementSolver {
                     std::to_string(pass);
         return a;
       }
+      // A checking pass runs past the time limit, as above; any other pass stops inside its
+      // minimisation once the limit is reached (one pass can take many minutes at 10^5 granules).
+      const bool bounded = !checking;
       checking = false;
       PotentialData data{&container, &bed.R0, &state.R, &state.P, nullptr,
                          feedback ? &state.Vt : nullptr, feedback ? &state.feedback : nullptr,
@@ -329,13 +334,22 @@ class IncrementSolver {
       // Set from the start of the pass (pass_forcing); a lagged increment's one pass is its
       // answer and is solved to the minimiser's tolerance (tolerance/2).
       double pass_tolerance = lagged ? minimizer_.tolerance() : 0.0;
-      MinimizerSummary s =
-          minimise(minimizer_, data, bed, container, punch_force, pass, a.row, pass_tolerance, list);
-      // L-BFGS compares energies, which run out of digits near a residual of 1e-7..1e-6 on
-      // large dense beds; FIRE uses forces only and finishes such a pass from where it stopped.
-      if (!s.converged() && polish_ && std::isfinite(s.residual_ratio)) {
-        s = minimise(*polish_, data, bed, container, punch_force, pass, a.row, pass_tolerance, list);
-        ++summary_.polished_passes;
+      MinimizerSummary s;
+      try {
+        s = minimise(minimizer_, data, bed, container, punch_force, pass, a.row, pass_tolerance,
+                     list, bounded);
+        // L-BFGS compares energies, which run out of digits near a residual of 1e-7..1e-6 on
+        // large dense beds; FIRE uses forces only and finishes such a pass from where it stopped.
+        if (!s.converged() && polish_ && std::isfinite(s.residual_ratio)) {
+          s = minimise(*polish_, data, bed, container, punch_force, pass, a.row, pass_tolerance,
+                       list, bounded);
+          ++summary_.polished_passes;
+        }
+      } catch (const TimeUp&) {
+        a.timed_out = true;
+        a.message = "time limit of " + fmt(options_.max_seconds) + " s reached in pass " +
+                    std::to_string(pass) + ", inside its minimisation";
+        return a;
       }
       a.row.passes = pass;
       a.row.solve_residual_ratio = s.residual_ratio;
@@ -559,31 +573,41 @@ class IncrementSolver {
   // pass may carry forces far from the scale of its start (NLopt's fixed gradient test then
   // ends the run early), and a fresh L-BFGS memory can get past a failed line search.
   // `tolerance`: the pass's; 0 on its first minimisation, which sets it from its start.
-  // `neighbors`: the attempt's Verlet list (null: none).
+  // `neighbors`: the attempt's Verlet list (null: none). `bounded`: throws TimeUp, its work
+  // counted, once `solver.max_seconds` has run out.
   MinimizerSummary minimise(const Minimizer& minimizer, const PotentialData& data, Bed& bed,
                             Container& container, double punch_force, int pass, CurveRow& counts,
-                            double& tolerance, NeighborList* neighbors) {
+                            double& tolerance, NeighborList* neighbors, bool bounded) {
     MinimizerSummary s;
     for (int restart = 0; restart <= kMaxRestarts; ++restart) {
       EquilibriumObjective objective(data, bed.x, totals_.mean_R0, fallback_force(), punch_force,
                                      neighbors);
+      DeadlineObjective timed(objective, bounded ? deadline_ : Clock::time_point::max());
       if (tolerance == 0.0)
         tolerance = std::max(minimizer.tolerance(),
                              options_.pass_forcing * std::min(1.0, objective.start_residual_ratio()));
       Eigen::VectorXd u = objective.to_scaled(bed.x);
       const auto t0 = Clock::now();
-      s = minimize_showing_progress(
-          minimizer, objective, u, tolerance, options_.progress,
-          [pass] { return "ets:   pass " + std::to_string(pass); }, kPassProgressSeconds);
-      const double wall = seconds_since(t0);
-      summary_.seconds_geometry += objective.seconds();
-      summary_.seconds_minimisation += std::max(0.0, wall - objective.seconds());
+      auto count = [&] {
+        const double wall = seconds_since(t0);
+        summary_.seconds_geometry += objective.seconds();
+        summary_.seconds_minimisation += std::max(0.0, wall - objective.seconds());
+        counts.evaluations += objective.evaluations();
+        summary_.evaluations += objective.evaluations();
+        summary_.hessians += objective.hessians();
+        summary_.neighbor_builds += objective.neighbor_builds();
+      };
+      try {
+        s = minimize_showing_progress(
+            minimizer, timed, u, tolerance, options_.progress,
+            [pass] { return "ets:   pass " + std::to_string(pass); }, kPassProgressSeconds);
+      } catch (const TimeUp&) {
+        count();
+        throw;
+      }
+      count();
       counts.iterations += s.iterations;
       summary_.fallback_passes += s.fallbacks > 0;
-      counts.evaluations += objective.evaluations();
-      summary_.evaluations += objective.evaluations();
-      summary_.hessians += objective.hessians();
-      summary_.neighbor_builds += objective.neighbor_builds();
       summary_.seconds_factorization += s.factorization_seconds;
       summary_.symbolic_analyses += s.symbolic_analyses;
       if (std::isfinite(s.residual_ratio)) {
@@ -619,6 +643,7 @@ class IncrementSolver {
   const Totals& totals_;
   CompactionSummary& summary_;
   const Clock::time_point start_;
+  const Clock::time_point deadline_;  // start_ + max_seconds (none: the far future)
   // The last exact cells, kept across the updates of every increment: a reference stays valid
   // for any later positions (it holds its own), so a rejected attempt leaves nothing to undo.
   VolumeCache volumes_;
