@@ -55,7 +55,6 @@ InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress) {
     // value is V0 exactly, so that a poured bed's file starts bit for bit as its fill did.
     constexpr double kReadBack = 1e-12;
     std::vector<double> Vpl = std::move(table.state.Vpl);
-    bool densified = false;
     for (int i = 0; i < out.bed.size(); ++i) {
       const double V0 = initial_volume(out.bed.R0[i]);
       if (!(Vpl[i] > 0.0 && Vpl[i] <= V0 * (1.0 + kReadBack))) {
@@ -65,13 +64,9 @@ InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress) {
         throw InputError(spec.particles.file, "line " + std::to_string(table.line[i]) + ", column V_pl", v.str(),
                          "must be in (0, V0] with V0 = 4/3 pi R0^3 (m^3)");
       }
-      if (Vpl[i] >= V0 * (1.0 - kReadBack)) {
-        Vpl[i] = V0;
-      } else {
-        densified = true;
-      }
+      if (Vpl[i] >= V0 * (1.0 - kReadBack)) Vpl[i] = V0;
     }
-    if (densified) out.Vpl = std::move(Vpl);
+    out.Vpl = std::move(Vpl);
   }
   const double z_top = spec.container.shape == ContainerShape::Box
                            ? spec.container.size.z()

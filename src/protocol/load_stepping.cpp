@@ -760,8 +760,9 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
     }
   }
   // A restart that starts under load is loaded from its first increment (the affine predictor,
-  // the volume feedback, consistent Newton), as it was when its run stopped. A fresh bed
-  // starts loose whatever it touches.
+  // the volume feedback, consistent Newton), as it was when its run stopped, densified or not.
+  // A fresh bed starts loose whatever it touches; so does a shared bed (a fill written with its
+  // state), whose upper punch is tangent to its highest granule.
   bool loaded = false;
   if (!options.initial_Vpl.empty()) {
     PotentialData d{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr, nullptr, 0.0};

@@ -83,8 +83,11 @@ TEST_CASE("a particle file's V_pl is the restart's history, checked against V0",
     return make_initial_bed(read_case((dir / "case.toml").string(), {}));
   };
 
-  // V0 as written (17 digits) is no history: a poured bed's file starts as its fill did.
-  CHECK(read_with(state).Vpl.empty());
+  // V0 as written (17 digits) reads back as V0 exactly: a poured bed's file starts as its fill
+  // did (the restart is told by the Vpl being given, not by their values).
+  const InitialBed undensified = read_with(state);
+  REQUIRE(undensified.Vpl.size() == 8);
+  for (int i = 0; i < 8; ++i) CHECK(undensified.Vpl[i] == initial_volume(bed.R0[i]));
   ParticleState dense = state;
   dense.Vpl[5] *= 0.9;
   const InitialBed restarted = read_with(dense);
@@ -94,4 +97,44 @@ TEST_CASE("a particle file's V_pl is the restart's history, checked against V0",
   dense.Vpl[2] *= 1.01;  // more than the granule's initial volume
   CHECK_THROWS_WITH(read_with(dense), Catch::Contains("line 4, column V_pl") && Catch::Contains("(0, V0]"));
   fs::remove_all(dir);
+}
+
+TEST_CASE("a restart under load starts loaded, densified or not; a bed topped by its punch does not",
+          "[protocol][restart]") {
+  Container box;
+  Bed bed = test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, box);
+  ParticleState first;
+  REQUIRE(test::compact_densifying_box(bed, box, first, 0.6, 4, {}).completed);
+  REQUIRE(count_densified(bed, first) == 0);  // the case: a loaded state without history
+
+  // One more step, from the file's plastic volumes (all V0) or without them. Only a loaded
+  // increment runs consistent Newton (load_stepping.cpp), so its count tells how it started.
+  auto restart = [&](std::vector<double> Vpl) {
+    Bed b = bed;
+    Container c = box;
+    ParticleState s;
+    return test::compact_densifying_box(b, c, s, 0.63, 1, std::move(Vpl));
+  };
+  const CompactionSummary restarted = restart(first.Vpl), fresh_start = restart({});
+  INFO(restarted.message << " | " << fresh_start.message);
+  CHECK(restarted.completed);
+  CHECK(restarted.consistent_newton_runs >= 1);
+  CHECK(fresh_start.consistent_newton_runs == 0);  // a fresh bed starts loose
+
+  // A shared bed (a fill written with its state) has its upper wall on its highest granule's
+  // top: given its V0s it starts loose, bit for bit as without them.
+  Container fresh_box;
+  const Bed fresh = test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, fresh_box);
+  fresh_box.hi.z() = top_of(fresh);
+  std::vector<double> V0(fresh.size());
+  for (int i = 0; i < fresh.size(); ++i) V0[i] = initial_volume(fresh.R0[i]);
+  Bed with = fresh, without = fresh;
+  Container c_with = fresh_box, c_without = fresh_box;
+  ParticleState s_with, s_without;
+  const CompactionSummary a = test::compact_densifying_box(with, c_with, s_with, 0.56, 2, V0);
+  const CompactionSummary b = test::compact_densifying_box(without, c_without, s_without, 0.56, 2, {});
+  REQUIRE(a.completed);
+  REQUIRE(b.completed);
+  CHECK(a.evaluations == b.evaluations);
+  CHECK(with.x == without.x);
 }

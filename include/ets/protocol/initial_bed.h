@@ -15,9 +15,10 @@ struct InitialBed {
   Bed bed;
   Container container;             ///< lower punch at z = 0, upper at the top of the bed
   std::optional<FillSummary> fill; ///< present when the bed was filled
-  /// The plastic volumes V_pl of a particle file whose granules have densified (a restart from
-  /// a run's particles.csv), m³; empty when every V_pl is V0 (to 1e-12) or the file has no
-  /// state columns: Vpl then starts at V0.
+  /// The plastic volumes V_pl of a particle file with state columns (a run's particles.csv, or
+  /// a shared bed's bed.csv), m³, a V_pl within 1e-12 of V0 taken as V0 exactly; empty for a
+  /// fill or a file without state columns: Vpl then starts at V0. Non-empty, the compaction
+  /// starts as a restart: loaded if the file's state carries load (load_stepping.h).
   std::vector<double> Vpl;
 };
 
