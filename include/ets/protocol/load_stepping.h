@@ -78,7 +78,8 @@ struct LoadSteppingOptions {
   /// The committed plastic volumes to start from, one per particle, m³ (a restart from a
   /// particle file with state columns, InitialBed::Vpl); empty: V0 for every particle, and a
   /// loose start. Given, the first increment is loaded (the affine predictor, the volume
-  /// feedback, consistent Newton) when the upper punch carries load at the start. compact() throws std::invalid_argument when the size is not the bed's.
+  /// feedback, consistent Newton) when the upper punch carries load at the start. compact()
+  /// throws std::invalid_argument when the size is not the bed's.
   std::vector<double> initial_Vpl;
   /// A minimisation that runs longer than kPassProgressSeconds writes a progress line here
   /// (ProgressObjective) every kPassProgressSeconds (null: none).
