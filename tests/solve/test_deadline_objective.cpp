@@ -9,6 +9,7 @@
 #include "ets/solve/fire.h"
 #include "ets/solve/lbfgs.h"
 #include "ets/solve/newton.h"
+#include "../support/forwarding.h"
 #include "../support/test_objectives.h"
 
 namespace {
@@ -39,13 +40,7 @@ TEST_CASE("deadline objective: forwards before its deadline, throws after it", "
 
   SECTION("no deadline: the same values bit for bit, and a minimiser converges as without it") {
     ets::DeadlineObjective timed(inner, ets::deadline_after(Clock::now(), 0.0));
-    CHECK(timed.size() == 6);
-    Eigen::VectorXd g_plain, g_timed;
-    const ets::Evaluation a = plain.evaluate(x0, g_plain);
-    const ets::Evaluation b = timed.evaluate(x0, g_timed);
-    CHECK(a.energy == b.energy);
-    CHECK(a.residual_ratio == b.residual_ratio);
-    CHECK(g_plain == g_timed);
+    ets::test::check_forwarded(plain, timed, x0);
     ets::LbfgsOptions o;
     o.tolerance = 1e-8;
     const ets::LbfgsMinimizer lbfgs(o);

@@ -7,6 +7,7 @@
 
 #include "ets/solve/lbfgs.h"
 #include "ets/solve/progress_objective.h"
+#include "../support/forwarding.h"
 #include "../support/test_objectives.h"
 
 using Catch::Matchers::Contains;
@@ -19,13 +20,8 @@ TEST_CASE("progress objective: same values, a line per interval", "[solve][progr
   SECTION("interval 0: a line after every evaluation, values forwarded bit for bit") {
     std::ostringstream out;
     ets::ProgressObjective shown(inner, out, "ets: settling 6 granules", 0.0);
-    CHECK(shown.size() == 6);
-    Eigen::VectorXd g_plain, g_shown;
-    const ets::Evaluation a = plain.evaluate(x0, g_plain);
-    const ets::Evaluation b = shown.evaluate(x0, g_shown);
-    CHECK(a.energy == b.energy);
-    CHECK(a.residual_ratio == b.residual_ratio);
-    CHECK(g_plain == g_shown);
+    const Eigen::VectorXd g_plain = ets::test::check_forwarded(plain, shown, x0);
+    Eigen::VectorXd g_shown;
     shown.evaluate(x0 + g_plain, g_shown);
     CHECK(shown.lines() == 2);
     CHECK(inner.evaluations() == 2);
