@@ -103,6 +103,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   options.consistent_relaxation = spec.solver.consistent_relaxation;
   options.pass_forcing = spec.solver.pass_forcing;
   options.initial_Vpl = initial.Vpl;
+  options.may_start_loaded = initial.may_start_loaded;
   options.progress = &progress;
   options.extrapolate = spec.solver.method == Method::Newton || spec.solver.method == Method::Auto;
   options.validate();

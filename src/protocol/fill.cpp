@@ -210,10 +210,13 @@ FillSummary fill_bed(const FillOptions& o, const Material& material, const Minim
       minimizer, objective, u, minimizer.tolerance(), o.progress,
       [&] { return "ets: settling " + std::to_string(bed.size()) + " granules"; }, kSettleProgressSeconds);
   bed.x = objective.to_positions(u);
+  const double punch = objective.container_at(u).hi.z();
   if (morton) order_along_morton_curve(bed, o.diameter_max);
 
+  // A poured bed's punch starts on its highest granule, a levelled one's where it settled: on
+  // the bed, carrying its load (the compaction then starts loaded, load_stepping.h).
   container.lo.z() = 0.0;
-  container.hi.z() = top_of(bed);
+  container.hi.z() = o.level ? punch : top_of(bed);
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (o.progress) {
     *o.progress << "ets: filled " << bed.size() << " granules" << (o.level ? ", levelled" : "")

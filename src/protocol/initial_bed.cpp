@@ -44,6 +44,7 @@ InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress) {
     const auto settle = make_minimizer(method, kSettleTolerance, spec.particles.settle_iterations);
     out.container = initial_container(spec.container, spec.container.size.z());
     out.fill = fill_bed(o, spec.material, *settle, out.container, out.bed);
+    out.may_start_loaded = o.level;
     if (spec.container.z_top > 0.0) out.container.hi.z() = spec.container.z_top;
     return out;
   }
@@ -67,6 +68,7 @@ InitialBed make_initial_bed(const CaseSpec& spec, std::ostream* progress) {
       if (Vpl[i] >= V0 * (1.0 - kReadBack)) Vpl[i] = V0;
     }
     out.Vpl = std::move(Vpl);
+    out.may_start_loaded = true;
   }
   const double z_top = spec.container.shape == ContainerShape::Box
                            ? spec.container.size.z()

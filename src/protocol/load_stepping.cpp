@@ -760,11 +760,12 @@ CompactionSummary compact(Bed& bed, Container& container, ParticleState& state,
     }
   }
   // A restart that starts under load is loaded from its first increment (the affine predictor,
-  // the volume feedback, consistent Newton), as it was when its run stopped, densified or not.
-  // A fresh bed starts loose whatever it touches; so does a shared bed (a fill written with its
-  // state), whose upper punch is tangent to its highest granule.
+  // the volume feedback, consistent Newton), as it was when its run stopped, densified or not;
+  // so is a levelled fill, whose punch settled on it. A poured bed starts loose whatever it
+  // touches; so does its shared bed (written with its state), whose punch is on its highest
+  // granule's top, above the ball of radius R < R0.
   bool loaded = false;
-  if (!options.initial_Vpl.empty()) {
+  if (options.may_start_loaded) {
     PotentialData d{&container, &bed.R0, &state.R, &state.P, nullptr, nullptr, nullptr, 0.0};
     const PotentialResult r = evaluate_potential(d, bed.x);
     loaded = r.valid && r.wall_force[static_cast<int>(Wall::Top)] > 0.0;

@@ -11,7 +11,10 @@
 
 #include "ets/io/case_file.h"
 #include "ets/protocol/fill.h"
+#include "ets/mechanics/potential.h"
 #include "ets/protocol/initial_bed.h"
+#include "ets/protocol/load_stepping.h"
+#include "ets/protocol/state_update.h"
 #include "ets/solve/lbfgs.h"
 
 using namespace ets;
@@ -24,6 +27,18 @@ std::string die_fill_case(const std::string& radius, int count) {
          std::to_string(count) +
          "\ndiameter_min = 0.9e-3\ndiameter_max = 1.1e-3\n[material]\nhardness = 50e6\n"
          "bulk_modulus = 7e9\n[loading]\ntarget_solid_fraction = 0.6\n";
+}
+
+// The upper punch's force at the bed's state (V_pl = V0), N.
+double top_force(const InitialBed& b, const Material& material) {
+  std::vector<double> V0(b.bed.size());
+  for (int i = 0; i < b.bed.size(); ++i) V0[i] = initial_volume(b.bed.R0[i]);
+  ParticleState s;
+  REQUIRE(update_state(b.bed, b.container, material, V0, s).ok);
+  const PotentialData d{&b.container, &b.bed.R0, &s.R, &s.P, nullptr, nullptr, nullptr, 0.0};
+  const PotentialResult r = evaluate_potential(d, b.bed.x);
+  REQUIRE(r.valid);
+  return r.wall_force[static_cast<int>(Wall::Top)];
 }
 
 }  // namespace
@@ -120,6 +135,42 @@ TEST_CASE("a levelled fill settles under the punch: a flat top, the punch balanc
   CHECK(at_top(levelled) >= 3);
   CHECK(at_top(levelled) > at_top(poured));
   CHECK(height(levelled) < height(poured));
+
+  // The levelled bed's punch stays where it settled, on the bed and under load; the poured
+  // bed's sits on its highest granule's top, above its ball (R < R0 at P̄ = H̄).
+  CHECK(levelled.may_start_loaded);
+  CHECK_FALSE(poured.may_start_loaded);
+  CHECK(height(levelled) < top_of(levelled.bed));
+  CHECK(height(poured) == top_of(poured.bed));
+  const Material material = parse_case(text, "fill.toml", {}).material;
+  CHECK(top_force(levelled, material) > 0.0);
+  CHECK(top_force(poured, material) == 0.0);
+}
+
+TEST_CASE("a levelled bed's first increment is loaded, a poured bed's loose", "[protocol][fill]") {
+  const std::string text = die_fill_case("2.5e-3", 120);
+  const CaseSpec spec = parse_case(text, "fill.toml", {});
+  auto first_increment = [&](bool level) {
+    InitialBed b = make_initial_bed(
+        parse_case(text, "fill.toml", {level ? "particles.level=true" : "particles.level=false"}));
+    double Vtrue = 0.0;
+    for (double R0 : b.bed.R0) Vtrue += spec.material.true_solid_volume(initial_volume(R0));
+    LoadSteppingOptions o;
+    o.target_solid_fraction = Vtrue / b.container.volume() + 0.005;  // one small step
+    o.increments = 1;
+    o.may_start_loaded = b.may_start_loaded;
+    struct Quiet : IncrementObserver {
+      void on_increment(const CurveRow&, const Bed&, const ParticleState&, const Container&) override {}
+    } quiet;
+    ParticleState state;
+    return compact(b.bed, b.container, state, spec.material, LbfgsMinimizer(LbfgsOptions{}), o, quiet);
+  };
+  const CompactionSummary levelled = first_increment(true), poured = first_increment(false);
+  REQUIRE(levelled.completed);
+  REQUIRE(poured.completed);
+  // Only a loaded increment runs consistent Newton (load_stepping.cpp).
+  CHECK(levelled.consistent_newton_runs >= 1);
+  CHECK(poured.consistent_newton_runs == 0);
 }
 
 TEST_CASE("the Morton numbering: Z-order of cells, ties kept, a permutation that brings neighbours near",

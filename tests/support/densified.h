@@ -16,7 +16,8 @@
 namespace ets::test {
 
 /// Compacts `bed` in `box` to D in `increments` isotropic steps of the demo's material with
-/// L-BFGS, starting from the plastic volumes `initial_Vpl` (empty: V0).
+/// L-BFGS, starting from the plastic volumes `initial_Vpl` (empty: V0, a fresh bed; given, a
+/// restart, loaded if its top wall carries load).
 inline CompactionSummary compact_densifying_box(Bed& bed, Container& box, ParticleState& state,
                                                 double D, int increments,
                                                 std::vector<double> initial_Vpl) {
@@ -24,6 +25,7 @@ inline CompactionSummary compact_densifying_box(Bed& bed, Container& box, Partic
     void on_increment(const CurveRow&, const Bed&, const ParticleState&, const Container&) override {}
   } quiet;
   LoadSteppingOptions o = isotropic_loading(D, increments);
+  o.may_start_loaded = !initial_Vpl.empty();  // a restart
   o.initial_Vpl = std::move(initial_Vpl);
   return compact(bed, box, state, demo_material(), LbfgsMinimizer(LbfgsOptions{}), o, quiet);
 }

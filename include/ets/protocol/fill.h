@@ -47,8 +47,8 @@ void order_along_morton_curve(Bed& bed, double cell);
 
 /// `minimizer` settles the bed; its tolerance is the settled bed's residual ratio (F̄ counts
 /// the weights). Fills the die of radius `container.radius` (or the box's footprint) from z = 0 and settles
-/// it. `container`'s top is ignored and returned as the top of the bed, max(z + R0) (levelled:
-/// the top of the granules under the settled punch). Throws
+/// it. `container`'s top is ignored and returned as the top of the bed, max(z + R0), or
+/// (levelled) as the settled punch, on the bed and carrying the settling load. Throws
 /// InputError (key particles.count) when the spheres cannot be placed.
 FillSummary fill_bed(const FillOptions& options, const Material& material,
                      const Minimizer& minimizer, Container& container, Bed& bed);

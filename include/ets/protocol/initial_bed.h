@@ -17,9 +17,12 @@ struct InitialBed {
   std::optional<FillSummary> fill; ///< present when the bed was filled
   /// The plastic volumes V_pl of a particle file with state columns (a run's particles.csv, or
   /// a shared bed's bed.csv), m³, a V_pl within 1e-12 of V0 taken as V0 exactly; empty for a
-  /// fill or a file without state columns: Vpl then starts at V0. Non-empty, the compaction
-  /// starts as a restart: loaded if the file's state carries load (load_stepping.h).
+  /// fill or a file without state columns: Vpl then starts at V0.
   std::vector<double> Vpl;
+  /// The upper punch may already carry load: a file with state columns (a restart) or a
+  /// levelled fill. The compaction then starts loaded if it does
+  /// (LoadSteppingOptions::may_start_loaded); a poured fill or a bare file starts loose.
+  bool may_start_loaded = false;
 };
 
 /// The initial container of the case, with its top at `z_top`.

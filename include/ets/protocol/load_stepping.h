@@ -76,11 +76,13 @@ struct LoadSteppingOptions {
   /// Not for the lagged stagger, whose one pass is its answer.
   double pass_forcing = 0.01;
   /// The committed plastic volumes to start from, one per particle, m³ (a restart from a
-  /// particle file with state columns, InitialBed::Vpl); empty: V0 for every particle, and a
-  /// loose start. Given, the first increment is loaded (the affine predictor, the volume
-  /// feedback, consistent Newton) when the upper punch carries load at the start. compact()
-  /// throws std::invalid_argument when the size is not the bed's.
+  /// particle file with state columns, InitialBed::Vpl); empty: V0 for every particle.
+  /// compact() throws std::invalid_argument when the size is not the bed's.
   std::vector<double> initial_Vpl;
+  /// true (a restart, a levelled fill): the first increment is loaded (the affine predictor,
+  /// the volume feedback, consistent Newton) if the upper punch carries load at the start;
+  /// false (a poured bed): it starts loose whatever the walls touch.
+  bool may_start_loaded = false;
   /// A minimisation that runs longer than kPassProgressSeconds writes a progress line here
   /// (ProgressObjective) every kPassProgressSeconds (null: none).
   std::ostream* progress = nullptr;
