@@ -42,6 +42,9 @@ double peak_rss_mb() {
 // The wall time of each converged increment and whether the bed carried load at its start.
 class LoadedIncrements : public IncrementObserver {
  public:
+  /// `loaded_at_start`: a levelled bed's punch rests on it (InitialBed::may_start_loaded); a
+  /// poured bed starts loose.
+  explicit LoadedIncrements(bool loaded_at_start) : loaded_(loaded_at_start) {}
   void on_increment(const CurveRow& row, const Bed&, const ParticleState&, const Container&) override {
     if (loaded_) {
       ++count;
@@ -53,7 +56,7 @@ class LoadedIncrements : public IncrementObserver {
   double seconds = 0.0;
 
  private:
-  bool loaded_ = false;  // a poured bed starts loose
+  bool loaded_;
 };
 
 }  // namespace
@@ -154,7 +157,7 @@ ScalingReport run_scaling(const ScalingOptions& o, std::ostream& out) {
            "loading.target_solid_fraction=" + num(D_goal), "solver.max_seconds=" + num(o.max_seconds),
            "output.vtk_every=0"});
       std::ofstream log(root / (name + ".log"));
-      LoadedIncrements loaded;
+      LoadedIncrements loaded(initial.may_start_loaded);
       const RunSummary s = run_case(run_spec, (root / name).string(), log, &loaded);
       ScalingRow row;
       row.particles = N;

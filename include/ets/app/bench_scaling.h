@@ -44,8 +44,9 @@ struct ScalingRow {
   double seconds_per_evaluation = 0.0;
   double tessellation_share = 0.0;  ///< CGAL cells over the compaction time, in [0, 1]
   /// Increments that started from a bed carrying load (the previous increment's upper punch
-  /// pressure > 0), and their mean wall time, s (0 without any): past first contact, where
-  /// the rearrangement near jamming no longer sets the cost.
+  /// pressure > 0; the first increment of a levelled bed too), and their mean wall time, s (0
+  /// without any): past first contact, where the rearrangement near jamming no longer sets the
+  /// cost.
   int loaded_increments = 0;
   double seconds_per_loaded_increment = 0.0;
   double peak_rss_mb = 0.0;       ///< process high-water mark after this run, MiB
