@@ -10,12 +10,13 @@
 #include <vector>
 
 #include "ets/io/case_file.h"
-#include "ets/protocol/fill.h"
 #include "ets/mechanics/potential.h"
+#include "ets/protocol/fill.h"
 #include "ets/protocol/initial_bed.h"
 #include "ets/protocol/load_stepping.h"
 #include "ets/protocol/state_update.h"
 #include "ets/solve/lbfgs.h"
+#include "support/loading.h"
 
 using namespace ets;
 
@@ -31,10 +32,8 @@ std::string die_fill_case(const std::string& radius, int count) {
 
 // The upper punch's force at the bed's state (V_pl = V0), N.
 double top_force(const InitialBed& b, const Material& material) {
-  std::vector<double> V0(b.bed.size());
-  for (int i = 0; i < b.bed.size(); ++i) V0[i] = initial_volume(b.bed.R0[i]);
   ParticleState s;
-  REQUIRE(update_state(b.bed, b.container, material, V0, s).ok);
+  REQUIRE(update_state(b.bed, b.container, material, starting_plastic_volumes(b.bed, {}, "V0"), s).ok);
   const PotentialData d{&b.container, &b.bed.R0, &s.R, &s.P, nullptr, nullptr, nullptr, 0.0};
   const PotentialResult r = evaluate_potential(d, b.bed.x);
   REQUIRE(r.valid);
@@ -159,9 +158,7 @@ TEST_CASE("a levelled bed's first increment is loaded, a poured bed's loose", "[
     o.target_solid_fraction = Vtrue / b.container.volume() + 0.005;  // one small step
     o.increments = 1;
     o.may_start_loaded = b.may_start_loaded;
-    struct Quiet : IncrementObserver {
-      void on_increment(const CurveRow&, const Bed&, const ParticleState&, const Container&) override {}
-    } quiet;
+    test::QuietObserver quiet;
     ParticleState state;
     return compact(b.bed, b.container, state, spec.material, LbfgsMinimizer(LbfgsOptions{}), o, quiet);
   };

@@ -126,8 +126,7 @@ TEST_CASE("a restart under load starts loaded, densified or not; a bed topped by
   Container fresh_box;
   const Bed fresh = test::jittered_lattice(3, 1e-3, 0.03, 0.95, 1.05, 11, fresh_box);
   fresh_box.hi.z() = top_of(fresh);
-  std::vector<double> V0(fresh.size());
-  for (int i = 0; i < fresh.size(); ++i) V0[i] = initial_volume(fresh.R0[i]);
+  const std::vector<double> V0 = starting_plastic_volumes(fresh, {}, "V0");
   Bed with = fresh, without = fresh;
   Container c_with = fresh_box, c_without = fresh_box;
   ParticleState s_with, s_without;

@@ -21,9 +21,7 @@ namespace ets::test {
 inline CompactionSummary compact_densifying_box(Bed& bed, Container& box, ParticleState& state,
                                                 double D, int increments,
                                                 std::vector<double> initial_Vpl) {
-  struct Quiet : IncrementObserver {
-    void on_increment(const CurveRow&, const Bed&, const ParticleState&, const Container&) override {}
-  } quiet;
+  QuietObserver quiet;
   LoadSteppingOptions o = isotropic_loading(D, increments);
   o.may_start_loaded = !initial_Vpl.empty();  // a restart
   o.initial_Vpl = std::move(initial_Vpl);
