@@ -33,6 +33,7 @@ constexpr Skip kSkips[] = {
     {"reuse_factorization", "solver.reuse_factorization=false", true},
     {"local_cells", "solver.local_cells=false", true},
     {"cell_topology", "solver.cell_topology=false", true},
+    {"reuse_preconditioner", "solver.reuse_preconditioner=false", true},
     {"linearised_volumes", "solver.linearised_volumes=true", false},
 };
 
@@ -128,6 +129,8 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
       row.hessians = s.hessians;
       row.neighbor_builds = s.neighbor_builds;
       row.symbolic_analyses = s.symbolic_analyses;
+      row.newton_steps = s.consistent_newton_steps;
+      row.newton_factorizations = s.consistent_newton_factorizations;
       row.cells_skipped = s.cells_skipped;
       row.cells_exact = s.cells_exact;
       row.tessellations = s.tessellations;
@@ -144,19 +147,24 @@ SkipsReport run_skips_bench(const SkipsOptions& o, std::ostream& out) {
         c == 0 ? 0.0
                : std::max(largest_difference(curves[0], curves[c], &CurveRow::upper_punch_pressure),
                           largest_difference(curves[0], curves[c], &CurveRow::die_wall_pressure));
-    char line[420];
+    char line[480];
     std::snprintf(line, sizeof line,
                   "  %-26s %-10s %2d increments  %9.3f s  ratio %5.2f  %8d evaluations  "
-                  "%5d Hessians  %6d Verlet builds  %5d symbolic analyses  cells %d skipped, %d exact, %d "
+                  "%5d Hessians  %6d Verlet builds  %5d symbolic analyses  consistent Newton %d steps, "
+                  "%d factorisations  cells %d skipped, %d exact, %d "
                   "tessellations, %d local updates, %d rebuilt  max |dP|/max P %.2e\n",
                   label(row).c_str(), row.status.c_str(), row.increments_done, row.seconds, row.ratio,
                   row.evaluations, row.hessians, row.neighbor_builds, row.symbolic_analyses,
+                  row.newton_steps, row.newton_factorizations,
                   row.cells_skipped, row.cells_exact, row.tessellations, row.local_updates,
                   row.cells_rebuilt, row.max_difference);
     out << line;
     if (row.skip == "reuse_factorization" && row.hessians == 0)
       out << "    (no Hessians: this solver.method forms none, so this skip is not exercised; try "
              "--set 'solver.method=\"newton\"')\n";
+    if (row.skip == "reuse_preconditioner" && row.newton_steps == 0)
+      out << "    (no consistent Newton steps: these increments carry no load, so this skip is not "
+             "exercised; try more --increments)\n";
   }
   out << std::flush;
   return report;

@@ -36,10 +36,11 @@ int run_command(const std::string& case_path, const std::string& out,
                 s.final.solid_fraction, s.final.upper_punch_pressure,
                 s.final.lower_punch_pressure, s.final.die_wall_pressure, s.final.residual_ratio);
   std::printf("increments: %d done, %d cut back; %d L-BFGS passes finished by FIRE; "
-              "%d of %d consistent Newton solves converged (%d more improved tenfold); %d of %d "
-              "consistent relaxations converged (%d FIRE steps)",
+              "%d of %d consistent Newton solves converged (%d more improved tenfold; %d steps, "
+              "%d factorisations); %d of %d consistent relaxations converged (%d FIRE steps)",
               s.increments_done, s.increments_rejected, s.polished_passes,
               s.consistent_newton_converged, s.consistent_newton_runs, s.consistent_newton_improved,
+              s.consistent_newton_steps, s.consistent_newton_factorizations,
               s.consistent_relaxations_converged, s.consistent_relaxations,
               s.consistent_relaxation_steps);
   if (s.method == "auto") std::printf("; %d passes fell back from Newton to L-BFGS", s.fallback_passes);

@@ -99,6 +99,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   options.linearised_volumes = spec.solver.linearised_volumes;
   options.local_cells = spec.solver.local_cells;
   options.cell_topology = spec.solver.cell_topology;
+  options.reuse_preconditioner = spec.solver.reuse_preconditioner;
   options.consistent_newton = spec.solver.consistent_newton;
   options.consistent_relaxation = spec.solver.consistent_relaxation;
   options.pass_forcing = spec.solver.pass_forcing;
@@ -140,6 +141,8 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   summary.consistent_newton_runs = c.consistent_newton_runs;
   summary.consistent_newton_converged = c.consistent_newton_converged;
   summary.consistent_newton_improved = c.consistent_newton_improved;
+  summary.consistent_newton_steps = c.consistent_newton_steps;
+  summary.consistent_newton_factorizations = c.consistent_newton_factorizations;
   summary.consistent_relaxations = c.consistent_relaxations;
   summary.consistent_relaxations_converged = c.consistent_relaxations_converged;
   summary.consistent_relaxation_steps = c.consistent_relaxation_steps;

@@ -59,6 +59,8 @@ std::string summary_json(const RunSummary& s) {
   w.key("consistent_newton_runs").value(s.consistent_newton_runs);
   w.key("consistent_newton_converged").value(s.consistent_newton_converged);
   w.key("consistent_newton_improved").value(s.consistent_newton_improved);
+  w.key("consistent_newton_steps").value(s.consistent_newton_steps);
+  w.key("consistent_newton_factorizations").value(s.consistent_newton_factorizations);
   w.key("consistent_relaxations").value(s.consistent_relaxations);
   w.key("consistent_relaxations_converged").value(s.consistent_relaxations_converged);
   w.key("consistent_relaxation_steps").value(s.consistent_relaxation_steps);

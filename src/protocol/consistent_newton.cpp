@@ -121,6 +121,7 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
   Eigen::VectorXd z = forces.scaled(bed.x);
   const NewtonKrylovResult r = newton_krylov(problem, z, o.newton);
   summary.steps = r.steps;
+  summary.factorizations = r.preparations;
   summary.state_updates = forces.state_updates();
   summary.tessellations = forces.tessellations();
   summary.cells_rebuilt = forces.cells_rebuilt();

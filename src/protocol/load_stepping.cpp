@@ -516,12 +516,15 @@ class IncrementSolver {
     o.progress_seconds = kPassProgressSeconds;
     o.local_cells = options_.local_cells;
     o.cell_topology = options_.cell_topology;
+    o.newton.reuse_preconditioner = options_.reuse_preconditioner;
     const ConsistentNewtonSummary s =
         solve_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
                          force_floor(options_.tolerance) * fallback_force(), o);
     ++summary_.consistent_newton_runs;
     summary_.consistent_newton_converged += s.converged;
     summary_.consistent_newton_improved += s.improved;
+    summary_.consistent_newton_steps += s.steps;
+    summary_.consistent_newton_factorizations += s.factorizations;
     summary_.seconds_minimisation += s.seconds_factorization;
     summary_.seconds_factorization += s.seconds_factorization;
     count_state_updates(s.state_updates, s.tessellations, s.cells_rebuilt,

@@ -41,10 +41,14 @@ NewtonKrylovResult newton_krylov(const NewtonKrylovProblem& problem, Eigen::Vect
       out.message = std::to_string(o.max_steps) + " Newton steps";
       return out;
     }
-    if (!problem.prepare(z)) {
+    const bool kept = o.reuse_preconditioner && out.preparations > 0;
+    auto prepare = [&] {
+      ++out.preparations;
+      if (problem.prepare(z)) return true;
       out.message = "no preconditioner";
-      return out;
-    }
+      return false;
+    };
+    if (!kept && !prepare()) return out;
     // J·v = −(G(z + εv) − G(z))/ε, ε scaled so that the largest change is difference_step.
     auto apply = [&](const Eigen::VectorXd& v, Eigen::VectorXd& Jv) {
       const double vmax = v.lpNorm<Eigen::Infinity>();
@@ -59,7 +63,13 @@ NewtonKrylovResult newton_krylov(const NewtonKrylovProblem& problem, Eigen::Vect
       Jv = -(Gp - G) / eps;
       return true;
     };
-    const GmresResult g = gmres(apply, problem.precondition, G, krylov);
+    GmresResult g = gmres(apply, problem.precondition, G, krylov);
+    // A kept preconditioner that no longer takes GMRES to its tolerance is rebuilt here, and
+    // the step solved again, so that the step is as exact as with a fresh one.
+    if (kept && g.ok && g.relative_residual > o.krylov_tolerance) {
+      if (!prepare()) return out;
+      g = gmres(apply, problem.precondition, G, krylov);
+    }
     Eigen::VectorXd p = g.y;
     const double pmax = p.lpNorm<Eigen::Infinity>();
     if (!(pmax > 0.0)) {

@@ -18,9 +18,10 @@ TEST_CASE("bench skips on a tiny bed: rows, ratios, differences", "[app][skips]"
   const ets::SkipsReport r = ets::run_skips_bench(o, out);
   INFO(out.str());
   const char* expect[] = {"none", "neighbor_skin", "cap_fast_path", "reuse_factorization",
-                          "local_cells", "cell_topology", "linearised_volumes", "roundoff"};
-  const bool off[] = {false, true, true, true, true, true, false, false};
-  REQUIRE(r.rows.size() == 8);
+                          "local_cells", "cell_topology", "reuse_preconditioner",
+                          "linearised_volumes", "roundoff"};
+  const bool off[] = {false, true, true, true, true, true, true, false, false};
+  REQUIRE(r.rows.size() == 9);
   for (std::size_t k = 0; k < r.rows.size(); ++k) {
     const ets::SkipsRow& row = r.rows[k];
     CHECK(row.skip == expect[k]);
@@ -46,8 +47,11 @@ TEST_CASE("bench skips on a tiny bed: rows, ratios, differences", "[app][skips]"
   CHECK(r.rows[4].cells_rebuilt == 0);          // no local cells, nothing to rebuild
   CHECK(r.rows[5].cells_rebuilt == 0);          // off: every local cell clipped
   CHECK(r.rows[5].max_difference <= 1e-4);      // the same cells to rounding
-  CHECK(r.rows[6].cells_skipped > 0);           // a loose bed: most cells far above V1
-  CHECK(r.rows[6].max_difference <= 1e-4);      // the same state (to the solve tolerance)
+  CHECK(r.rows[6].newton_steps == 0);           // loose increments: no consistent Newton,
+  CHECK(r.rows[6].max_difference == 0.0);       // so the same run
+  CHECK(out.str().find("no consistent Newton steps") != std::string::npos);
+  CHECK(r.rows[7].cells_skipped > 0);           // a loose bed: most cells far above V1
+  CHECK(r.rows[7].max_difference <= 1e-4);      // the same state (to the solve tolerance)
 
   o.increments = 11;  // more than the case's schedule
   CHECK_THROWS_AS(ets::run_skips_bench(o, out), ets::InputError);

@@ -1,8 +1,9 @@
 // The skips of issue 4, each switched on and off on a case that exercises it: the Verlet list
 // (solver.neighbor_skin) and the symbolic-analysis reuse (solver.reuse_factorization) give the
 // same bits, the closed-form cap path (solver.cap_fast_path), the local cells
-// (solver.local_cells) and the cells rebuilt from their topology (solver.cell_topology) the
-// same state to the solve tolerance. Each prints how often it skipped.
+// (solver.local_cells), the cells rebuilt from their topology (solver.cell_topology) and
+// consistent Newton's kept preconditioner (solver.reuse_preconditioner) the same state to the
+// solve tolerance. Each prints how often it skipped.
 #include <catch2/catch.hpp>
 
 #include <sstream>
@@ -113,6 +114,24 @@ TEST_CASE("skip: cells rebuilt from their topology give the states of clipped ce
   WARN("cell topology: " << on.summary.cells_rebuilt << " of " << on.summary.cells_exact
                          << " exact cells rebuilt; cells " << on.summary.seconds.tessellation
                          << " s with, " << off.summary.seconds.tessellation << " s without");
+}
+
+TEST_CASE("skip: a kept preconditioner gives consistent Newton's states with fewer factorisations",
+          "[app][skips]") {
+  const ets::CaseResult on = run({"solver.reuse_preconditioner=true"});
+  const ets::CaseResult off = run({"solver.reuse_preconditioner=false"});
+  // The iterates differ (another M in GMRES); each solve stops at the same tolerance.
+  same_state(on, off);
+  // Exercised: solves of more than one step, each of them factorising without the skip.
+  REQUIRE(off.summary.consistent_newton_steps > off.summary.consistent_newton_runs);
+  CHECK(off.summary.consistent_newton_factorizations >= off.summary.consistent_newton_steps);
+  CHECK(on.summary.consistent_newton_factorizations > 0);
+  CHECK(on.summary.consistent_newton_factorizations < on.summary.consistent_newton_steps);
+  WARN("kept preconditioner: " << on.summary.consistent_newton_factorizations
+                               << " factorisations for " << on.summary.consistent_newton_steps
+                               << " consistent Newton steps (without: "
+                               << off.summary.consistent_newton_factorizations << " for "
+                               << off.summary.consistent_newton_steps << ")");
 }
 
 TEST_CASE("skip: the closed-form caps are the exact path's shape to roundoff", "[app][skips]") {

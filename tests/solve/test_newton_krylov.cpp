@@ -1,6 +1,6 @@
 // Newton–Krylov on a small nonlinear system with a known root: convergence (quadratic at the
 // end), the step cap and line search from far, points where the residual cannot be evaluated,
-// and the order of its calls to the system.
+// the order of its calls to the system, and a kept preconditioner.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -24,6 +24,7 @@ struct Cubic {
   Eigen::LLT<Eigen::MatrixXd> llt;
   std::vector<std::string> calls;
   double z_max = 1e300;  // the residual fails above it
+  bool exact_preconditioner = false;  // prepare factorises J(z) = A + 3 z² instead of keeping A
 
   Cubic() {
     A = Eigen::MatrixXd::Zero(n, n);
@@ -48,8 +49,10 @@ struct Cubic {
       calls.push_back("check");
       return G.lpNorm<Eigen::Infinity>() <= target;
     };
-    p.prepare = [this](const Eigen::VectorXd&) {
+    p.prepare = [this](const Eigen::VectorXd& z) {
       calls.push_back("prepare");
+      if (exact_preconditioner)
+        llt.compute(A + Eigen::MatrixXd(z.array().square().matrix().asDiagonal()) * 3.0);
       return true;
     };
     p.precondition = [this](const Eigen::VectorXd& v) { return Eigen::VectorXd(llt.solve(v)); };
@@ -143,4 +146,47 @@ TEST_CASE("Newton–Krylov checks each accepted point, then prepares there, befo
   }
   CHECK(checks == r.steps + 1);
   CHECK(r.evaluations == static_cast<int>(std::count(s.begin(), s.end(), "residual")));
+}
+
+TEST_CASE("Newton–Krylov keeps its preconditioner while GMRES reaches its tolerance with it",
+          "[solve][newton_krylov]") {
+  // 20 Krylov vectors on 6 unknowns: GMRES solves every step exactly whatever M is, so the
+  // first preconditioner serves every step.
+  Cubic kept;
+  Eigen::VectorXd z = Eigen::VectorXd::Constant(Cubic::n, 0.5);
+  NewtonKrylovOptions o = uncapped();
+  o.reuse_preconditioner = true;
+  const NewtonKrylovResult r = newton_krylov(kept.problem(1e-9), z, o);
+  INFO(r.message);
+  REQUIRE(r.converged);
+  CHECK(r.steps >= 3);
+  CHECK(r.preparations == 1);
+  CHECK(std::count(kept.calls.begin(), kept.calls.end(), "prepare") == 1);
+  CHECK((z - Eigen::VectorXd::Ones(Cubic::n)).lpNorm<Eigen::Infinity>() <= 1e-8);
+
+  // Without reuse, one preconditioner per step: the same root.
+  Cubic fresh;
+  Eigen::VectorXd w = Eigen::VectorXd::Constant(Cubic::n, 0.5);
+  const NewtonKrylovResult f = newton_krylov(fresh.problem(1e-9), w, uncapped());
+  REQUIRE(f.converged);
+  CHECK(f.preparations == f.steps);
+  CHECK((w - z).lpNorm<Eigen::Infinity>() <= 1e-8);
+
+  // One Krylov vector with M = J at the point it was built: exact there (to the difference
+  // step), short of the tolerance once J has moved far enough. Steps far from the root
+  // rebuild M where they stand and solve again; the last, where z (and so J) barely moves,
+  // may keep it. It converges as a fresh preconditioner at every step does.
+  Cubic one;
+  one.exact_preconditioner = true;
+  Eigen::VectorXd v = Eigen::VectorXd::Constant(Cubic::n, 0.5);
+  o.krylov_vectors = 1;
+  const NewtonKrylovResult rebuilt = newton_krylov(one.problem(1e-9), v, o);
+  INFO(rebuilt.message);
+  REQUIRE(rebuilt.converged);
+  CHECK(rebuilt.steps >= 3);
+  CHECK(rebuilt.preparations >= 2);  // the kept M fell short at least once
+  CHECK(rebuilt.preparations <= rebuilt.steps);
+  // `preparations` counts the calls of prepare.
+  CHECK(std::count(one.calls.begin(), one.calls.end(), "prepare") == rebuilt.preparations);
+  CHECK((v - Eigen::VectorXd::Ones(Cubic::n)).lpNorm<Eigen::Infinity>() <= 1e-8);
 }

@@ -34,6 +34,7 @@ struct SkipsRow {
   std::string status;             ///< of the first repeat
   int increments_done = 0, evaluations = 0, hessians = 0;
   int neighbor_builds = 0, symbolic_analyses = 0;
+  int newton_steps = 0, newton_factorizations = 0;  ///< of consistent Newton
   int cells_skipped = 0, cells_exact = 0, tessellations = 0;  ///< the linearised-volume counters
   int local_updates = 0;  ///< state updates with local cells (solver.local_cells)
   int cells_rebuilt = 0;  ///< cells rebuilt from their topology (solver.cell_topology)

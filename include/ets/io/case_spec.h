@@ -66,6 +66,7 @@ struct SolverSpec {
   bool linearised_volumes = false;     ///< skip the cells that cannot matter (state_update.h)
   bool local_cells = true;             ///< cells clipped from the grid, seeded (state_update.h)
   bool cell_topology = true;           ///< local cells rebuilt from their last topology
+  bool reuse_preconditioner = true;    ///< consistent Newton keeps its factorised Hessian across steps
   /// Residual ratio of an updated stagger state below which Newton on the consistent forces
   /// takes over (consistent_newton.h), [0, 1); 0: the stagger alone.
   double consistent_newton = 1e-3;

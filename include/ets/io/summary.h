@@ -21,6 +21,8 @@ struct RunSummary {
   int consistent_newton_runs = 0;       ///< Newton solves of the consistent forces
   int consistent_newton_converged = 0;  ///< of them, those that reached the tolerance
   int consistent_newton_improved = 0;   ///< of the others, those that returned a point 10× better
+  int consistent_newton_steps = 0;      ///< their accepted Newton steps, all
+  int consistent_newton_factorizations = 0;  ///< their factorised frozen Hessians, all
   int consistent_relaxations = 0;           ///< FIRE relaxations of the consistent forces
   int consistent_relaxations_converged = 0; ///< of them, those that reached the tolerance
   int consistent_relaxation_steps = 0;      ///< their FIRE steps, all

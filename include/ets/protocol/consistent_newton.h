@@ -26,8 +26,10 @@ struct ConsistentNewtonOptions {
   double target = 5e-7;  ///< residual ratio to reach (§7), > 0
   /// z = x / length: the step cap (0.05) and the difference step (1e-7) in units of length.
   /// The cap is how far the linear model of F is trusted (F has kinks where contacts open or
-  /// close); 8 steps, 20 Krylov vectors to a relative residual of 1e-3.
-  NewtonKrylovOptions newton{8, 20, 1e-3, 0.05, 1e-7};
+  /// close); 8 steps, 20 Krylov vectors to a relative residual of 1e-3; the factorised frozen
+  /// Hessian kept from step to step while GMRES reaches that residual with it
+  /// (solver.reuse_preconditioner).
+  NewtonKrylovOptions newton{8, 20, 1e-3, 0.05, 1e-7, true};
   /// Once the solve has run longer than progress_seconds, each Newton step writes a line here
   /// (null: none). >= 0.
   std::ostream* progress = nullptr;
@@ -40,6 +42,7 @@ struct ConsistentNewtonSummary {
   bool converged = false;
   std::string message;            ///< why not converged
   int steps = 0;                  ///< accepted Newton steps
+  int factorizations = 0;         ///< frozen Hessians factorised (preconditioners built)
   int state_updates = 0;          ///< state updates, all uses
   int tessellations = 0;          ///< of them, CGAL tessellations (the others: local cells)
   int cells_rebuilt = 0;          ///< cells rebuilt from their topology, over all updates

@@ -57,6 +57,9 @@ struct LoadSteppingOptions {
   /// Rebuild each local cell from its topology at the last update when that provably gives
   /// the clipped cell (cell_topology.h), else clip it.
   bool cell_topology = true;
+  /// Consistent Newton keeps the factorised frozen Hessian of its first step for the later
+  /// steps while GMRES reaches its tolerance with it (NewtonKrylovOptions::reuse_preconditioner).
+  bool reuse_preconditioner = true;
   /// Once the updated state of a stagger pass has a residual ratio <= this (and it carries
   /// load, under displacement control), Newton on the consistent forces (consistent_newton.h)
   /// finishes the increment; the stagger's next pass and update then check §7's test as
@@ -115,6 +118,8 @@ struct CompactionSummary {
   int consistent_newton_runs = 0;       ///< Newton solves of the consistent forces
   int consistent_newton_converged = 0;  ///< of them, those that reached the tolerance
   int consistent_newton_improved = 0;   ///< of the others, those that returned a point 10× better
+  int consistent_newton_steps = 0;      ///< their accepted Newton steps, all
+  int consistent_newton_factorizations = 0;  ///< their factorised frozen Hessians, all
   int consistent_relaxations = 0;           ///< FIRE relaxations of the consistent forces
   int consistent_relaxations_converged = 0; ///< of them, those that reached the tolerance
   int consistent_relaxation_steps = 0;      ///< their FIRE steps, all

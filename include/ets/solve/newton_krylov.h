@@ -19,13 +19,19 @@ struct NewtonKrylovOptions {
   double max_step = 0.05;
   /// Forward-difference step of J·v: the largest change of a component of z. > 0.
   double difference_step = 1e-7;
+  /// Keep the preconditioner of an earlier step: `prepare` runs at the first step, and again
+  /// only at a step whose GMRES does not reach krylov_tolerance with the kept one (that
+  /// step's GMRES then runs again with the new one). false: `prepare` at every step.
+  bool reuse_preconditioner = false;
 };
 
 /// The system. `residual` evaluates G (false where it cannot: the point is rejected).
 /// `check` is called at the start and after each accepted step, right after the evaluation of
 /// that point (so a system may keep what it computed there): true ends the solve as converged.
 /// Then `prepare` builds the preconditioner at that point (false: the solve stops), again
-/// before any other evaluation, and `precondition` applies M⁻¹ during the step.
+/// before any other evaluation, and `precondition` applies M⁻¹ during the step. With
+/// NewtonKrylovOptions::reuse_preconditioner, `prepare` is skipped while the kept M serves, and
+/// may run after the evaluations of a GMRES that it did not serve (still at the accepted z).
 struct NewtonKrylovProblem {
   std::function<bool(const Eigen::VectorXd& z, Eigen::VectorXd& G)> residual;
   std::function<bool(const Eigen::VectorXd& z)> prepare;
@@ -40,6 +46,7 @@ struct NewtonKrylovResult {
   std::string message;          ///< why not converged
   int steps = 0;                ///< accepted steps
   int evaluations = 0;          ///< evaluations of G (line search and J·v)
+  int preparations = 0;         ///< calls of `prepare` (preconditioners built)
   std::vector<double> norms;    ///< ‖G‖ at the start and after every accepted step
 };
 
