@@ -4,11 +4,13 @@
 #include <chrono>
 #include <limits>
 #include <ostream>
+#include <string>
 
 #include <Eigen/Core>
 
 #include "ets/mechanics/potential.h"
 #include "ets/mechanics/stiffness.h"
+#include "ets/number_text.h"
 #include "ets/protocol/consistent_forces.h"
 #include "ets/solve/sparse_cholesky.h"
 
@@ -102,7 +104,7 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
                                          const std::vector<double>& Vpl_committed,
                                          ParticleState& state, double length, double force_floor,
                                          const ConsistentNewtonOptions& o) {
-  assert(o.target > 0.0 && o.progress_seconds >= 0.0 && length > 0.0);
+  assert(o.target > 0.0 && o.progress_seconds >= 0.0 && o.max_seconds >= 0.0 && length > 0.0);
   const auto start = Clock::now();
   ConsistentNewtonSummary summary;
   ScaledConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor,
@@ -118,6 +120,9 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
                   << forces.state_updates() << " state updates, " << static_cast<int>(elapsed)
                   << " s" << std::endl;
   };
+  bool timed_out = false;
+  if (o.max_seconds > 0.0)
+    problem.stop = [&] { return timed_out = since(start) > o.max_seconds; };
   Eigen::VectorXd z = forces.scaled(bed.x);
   const NewtonKrylovResult r = newton_krylov(problem, z, o.newton);
   summary.steps = r.steps;
@@ -130,7 +135,9 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
   summary.residual_ratio =
       summary.history.empty() ? std::numeric_limits<double>::infinity() : summary.history.front();
   if (!r.converged) {
-    summary.message = r.message;
+    summary.message = timed_out ? "time limit of " + format_g(o.max_seconds) +
+                                      " s reached before step " + std::to_string(r.steps + 1)
+                                : r.message;
     // Steps that lowered the residual ratio tenfold are not thrown away (the demo's wall: from
     // 9.8e-4 to 7.0e-7 in the 8 steps, against the target 5e-7).
     if (newton_problem.best_residual_ratio() <= kImproved * summary.residual_ratio) {

@@ -517,6 +517,10 @@ class IncrementSolver {
     o.local_cells = options_.local_cells;
     o.cell_topology = options_.cell_topology;
     o.newton.reuse_preconditioner = options_.reuse_preconditioner;
+    if (options_.max_seconds > 0.0) {
+      o.max_seconds = options_.max_seconds - seconds_since(start_);
+      if (o.max_seconds <= 0.0) return Newton::failed;  // the next pass reports the limit
+    }
     const ConsistentNewtonSummary s =
         solve_consistent(bed, container, material_, Vpl_committed, state, totals_.mean_R0,
                          force_floor(options_.tolerance) * fallback_force(), o);

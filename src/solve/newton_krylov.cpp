@@ -41,6 +41,10 @@ NewtonKrylovResult newton_krylov(const NewtonKrylovProblem& problem, Eigen::Vect
       out.message = std::to_string(o.max_steps) + " Newton steps";
       return out;
     }
+    if (problem.stop && problem.stop()) {
+      out.message = "stopped by the caller before step " + std::to_string(out.steps + 1);
+      return out;
+    }
     const bool kept = o.reuse_preconditioner && out.preparations > 0;
     auto prepare = [&] {
       ++out.preparations;

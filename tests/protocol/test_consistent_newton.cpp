@@ -152,6 +152,29 @@ TEST_CASE("a consistent Newton solve stopped short returns its best point once t
     CHECK(again.R[i] == Approx(state.R[i]).epsilon(1e-12));  // the R solve's own 1e-14
 }
 
+TEST_CASE("a consistent Newton solve stops at its time bound and leaves the bed as it was",
+          "[protocol][consistent_newton]") {
+  Lattice lagged(0.6, Stagger::Lagged, 0.0);
+  const std::vector<double> committed = lagged.state.Vpl;
+  const std::vector<Vec3> x0 = lagged.bed.x;
+  // A bound shorter than the start's own state update: checked before step 1, it stops there.
+  ConsistentNewtonOptions o;
+  o.max_seconds = 1e-9;
+  ParticleState state = lagged.state;
+  const ConsistentNewtonSummary s =
+      solve_consistent(lagged.bed, lagged.box, lagged.material, committed, state,
+                       Lattice::kR0, lagged.floor(), o);
+  CHECK_FALSE(s.converged);
+  CHECK_FALSE(s.improved);
+  CHECK(s.message == "time limit of 1e-09 s reached before step 1");
+  CHECK(s.steps == 0);
+  CHECK(s.factorizations == 0);
+  CHECK(s.history.size() == 1);  // the start's residual ratio alone
+  CHECK(s.residual_ratio == s.history.front());
+  CHECK(lagged.bed.x == x0);
+  CHECK(state.R == lagged.state.R);
+}
+
 TEST_CASE("the consistent relaxation reaches Newton's fixed point from a lagged state",
           "[protocol][consistent_newton]") {
   Lattice lagged(0.6, Stagger::Lagged, 0.0);

@@ -1,6 +1,6 @@
 // Newton–Krylov on a small nonlinear system with a known root: convergence (quadratic at the
 // end), the step cap and line search from far, points where the residual cannot be evaluated,
-// the order of its calls to the system, and a kept preconditioner.
+// the order of its calls to the system, a kept preconditioner, and a caller's stop.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -189,4 +189,30 @@ TEST_CASE("Newton–Krylov keeps its preconditioner while GMRES reaches its tole
   // `preparations` counts the calls of prepare.
   CHECK(std::count(one.calls.begin(), one.calls.end(), "prepare") == rebuilt.preparations);
   CHECK((v - Eigen::VectorXd::Ones(Cubic::n)).lpNorm<Eigen::Infinity>() <= 1e-8);
+}
+
+TEST_CASE("Newton–Krylov stops before a step when its caller asks, at its last accepted point",
+          "[solve][newton_krylov]") {
+  // Unstopped, the cubic from 0.5 takes at least 3 steps (above). Asked before every step,
+  // the caller lets two run and stops the third before its prepare.
+  Cubic c;
+  NewtonKrylovProblem p = c.problem(1e-9);
+  int asked = 0;
+  p.stop = [&] { return ++asked > 2; };
+  Eigen::VectorXd z = Eigen::VectorXd::Constant(Cubic::n, 0.5);
+  const NewtonKrylovResult r = newton_krylov(p, z, uncapped());
+  CHECK_FALSE(r.converged);
+  CHECK(r.message == "stopped by the caller before step 3");
+  CHECK(r.steps == 2);
+  CHECK(asked == 3);
+  CHECK(std::count(c.calls.begin(), c.calls.end(), "prepare") == 2);
+  // The point it returns is the second accepted one: that of a solve of two steps at most.
+  Cubic two;
+  Eigen::VectorXd w = Eigen::VectorXd::Constant(Cubic::n, 0.5);
+  NewtonKrylovOptions o = uncapped();
+  o.max_steps = 2;
+  const NewtonKrylovResult t = newton_krylov(two.problem(1e-9), w, o);
+  REQUIRE(t.message == "2 Newton steps");
+  CHECK(z == w);
+  CHECK(r.norms == t.norms);
 }

@@ -36,6 +36,9 @@ struct ConsistentNewtonOptions {
   double progress_seconds = 30.0;
   bool local_cells = true;  ///< update_state's local cells
   bool cell_topology = true;  ///< local cells rebuilt from their topology (StateUpdateOptions)
+  /// Wall-time bound of the solve, s (0: none), >= 0: checked before each Newton step, so a
+  /// solve overruns it by at most the step in progress (a factorisation and its GMRES).
+  double max_seconds = 0.0;
 };
 
 struct ConsistentNewtonSummary {

@@ -39,6 +39,9 @@ struct NewtonKrylovProblem {
   std::function<bool(const Eigen::VectorXd& z, const Eigen::VectorXd& G)> check;
   /// Optional: called after each accepted step (step number, GMRES vectors, its residual).
   std::function<void(int step, int vectors, double krylov_residual)> on_step;
+  /// Optional: asked before each step (before its `prepare`); true ends the solve there, not
+  /// converged, at the last accepted point (a caller's time bound: a step once begun runs on).
+  std::function<bool()> stop;
 };
 
 struct NewtonKrylovResult {
