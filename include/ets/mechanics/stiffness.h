@@ -21,8 +21,19 @@ struct StiffnessResult {
   int differenced = 0;               ///< particles whose blocks came from differences
 };
 
+/// How the volume feedback of a pass (PotentialData::Vt, feedback) enters K. Its term
+/// k_i ∇vol_i ∇vol_iᵀ couples every two contact partners of particle i, so that K's pattern is
+/// the second ring of the contacts, and CHOLMOD's factor of it fills in ~10× more (numerics.md).
+enum class FeedbackCoupling {
+  exact,    ///< the Hessian itself
+  /// The blocks that couple two partners of a particle dropped and bounded on their diagonal
+  /// blocks: a matrix ≽ K with the pattern of K without the feedback (a preconditioner).
+  bounded,
+};
+
 /// K at positions x. Body forces are linear in x and add nothing.
-StiffnessResult stiffness_matrix(const PotentialData& data, const std::vector<Vec3>& x);
+StiffnessResult stiffness_matrix(const PotentialData& data, const std::vector<Vec3>& x,
+                                 FeedbackCoupling coupling = FeedbackCoupling::exact);
 
 /// Relative step of the central differences: δ = kStiffnessStep·R_i. Truncation error ~ δ²,
 /// roundoff ~ 1e-16/δ relative: both ~1e-10 at this step.
