@@ -100,6 +100,7 @@ CaseResult compact_case(const CaseSpec& spec, InitialBed initial, std::ostream& 
   options.local_cells = spec.solver.local_cells;
   options.cell_topology = spec.solver.cell_topology;
   options.reuse_preconditioner = spec.solver.reuse_preconditioner;
+  options.preconditioner = spec.solver.preconditioner;
   options.consistent_newton = spec.solver.consistent_newton;
   options.consistent_relaxation = spec.solver.consistent_relaxation;
   options.pass_forcing = spec.solver.pass_forcing;

@@ -70,7 +70,7 @@ const std::vector<Section>& schema() {
       {"solver",
        {"method", "tolerance", "stagger", "stagger_tol", "max_passes", "max_iterations", "max_seconds",
         "neighbor_skin", "cap_fast_path", "reuse_factorization", "linearised_volumes", "local_cells",
-        "cell_topology", "reuse_preconditioner",
+        "cell_topology", "reuse_preconditioner", "preconditioner",
         "consistent_newton", "consistent_relaxation", "pass_forcing"}},
       {"output", {"dir", "vtk_every"}},
   };
@@ -515,6 +515,8 @@ SolverSpec read_solver(const Reader& r) {
   s.cell_topology = r.boolean("solver", "cell_topology").value_or(s.cell_topology);
   s.reuse_preconditioner =
       r.boolean("solver", "reuse_preconditioner").value_or(s.reuse_preconditioner);
+  if (auto m = r.word("solver", "preconditioner", {"exact", "bounded"}))
+    s.preconditioner = *m == 0 ? FeedbackCoupling::exact : FeedbackCoupling::bounded;
   s.consistent_newton = r.real("solver", "consistent_newton", Range{0.0, 1.0, false, true}, "",
                                s.consistent_newton);
   s.consistent_relaxation =
@@ -709,6 +711,7 @@ std::string final_case_text(const CaseSpec& spec, const Container& c,
   solver.insert("local_cells", s.local_cells);
   solver.insert("cell_topology", s.cell_topology);
   solver.insert("reuse_preconditioner", s.reuse_preconditioner);
+  solver.insert("preconditioner", s.preconditioner == FeedbackCoupling::exact ? "exact" : "bounded");
   solver.insert("consistent_newton", s.consistent_newton);
   solver.insert("consistent_relaxation", static_cast<std::int64_t>(s.consistent_relaxation));
   solver.insert("pass_forcing", s.pass_forcing);

@@ -30,8 +30,9 @@ double since(Clock::time_point t0) {
 class NewtonProblem {
  public:
   NewtonProblem(ScaledConsistentForces& forces, const ParticleState& start, double target,
-                ConsistentNewtonSummary& summary)
-      : forces_(forces), target_(target), current_(start), trial_(start), summary_(summary) {}
+                FeedbackCoupling coupling, ConsistentNewtonSummary& summary)
+      : forces_(forces), target_(target), coupling_(coupling), current_(start), trial_(start),
+        summary_(summary) {}
 
   NewtonKrylovProblem problem() {
     NewtonKrylovProblem p;
@@ -68,14 +69,14 @@ class NewtonProblem {
   double best_residual_ratio() const { return best_rr_; }
 
  private:
-  // The frozen Hessian at the current point with the volume feedback of its state, in the
-  // units of F per unit of z, factorised.
+  // The frozen Hessian at the current point with the volume feedback of its state (coupled
+  // as coupling_ says), in the units of F per unit of z, factorised.
   bool factorise(const Eigen::VectorXd& z) {
     const auto t0 = Clock::now();
     const std::vector<Vec3> x = forces_.positions(z);
     PotentialData data{&forces_.container(), &forces_.bed().R0, &current_.R, &current_.P,
                        nullptr, &current_.Vt, &current_.feedback, forces_.force_floor()};
-    const StiffnessResult k = stiffness_matrix(data, x);
+    const StiffnessResult k = stiffness_matrix(data, x, coupling_);
     bool ok = k.valid;
     if (ok) {
       const Eigen::SparseMatrix<double> K =
@@ -89,6 +90,7 @@ class NewtonProblem {
 
   ScaledConsistentForces& forces_;
   double target_;
+  FeedbackCoupling coupling_;
   ParticleState current_, trial_, best_;
   double trial_rr_ = 0.0, rr_ = 0.0;
   double best_rr_ = std::numeric_limits<double>::infinity();
@@ -109,7 +111,7 @@ ConsistentNewtonSummary solve_consistent(Bed& bed, const Container& container,
   ConsistentNewtonSummary summary;
   ScaledConsistentForces forces(bed, container, material, Vpl_committed, length, force_floor,
                                 o.local_cells, o.cell_topology);
-  NewtonProblem newton_problem(forces, state, o.target, summary);
+  NewtonProblem newton_problem(forces, state, o.target, o.preconditioner, summary);
   NewtonKrylovProblem problem = newton_problem.problem();
   problem.on_step = [&](int step, int vectors, double krylov_residual) {
     const double elapsed = since(start);

@@ -517,6 +517,7 @@ class IncrementSolver {
     o.local_cells = options_.local_cells;
     o.cell_topology = options_.cell_topology;
     o.newton.reuse_preconditioner = options_.reuse_preconditioner;
+    o.preconditioner = options_.preconditioner;
     if (options_.max_seconds > 0.0) {
       o.max_seconds = options_.max_seconds - seconds_since(start_);
       if (o.max_seconds <= 0.0) return Newton::failed;  // the next pass reports the limit

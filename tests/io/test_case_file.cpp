@@ -125,6 +125,9 @@ TEST_CASE("case file: the demo case is read with its defaults", "[io][case]") {
   CHECK(s.solver.cell_topology);
   CHECK_FALSE(parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\ncell_topology = false"))
                   .solver.cell_topology);
+  CHECK(s.solver.preconditioner == FeedbackCoupling::exact);
+  CHECK(parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\npreconditioner = \"bounded\""))
+            .solver.preconditioner == FeedbackCoupling::bounded);
   CHECK(s.output.dir == "results/mcc_die");
   CHECK(s.output.vtk_every == 10);
   CHECK(std::string(to_string(Method::Fire)) == "fire");
@@ -241,6 +244,10 @@ TEST_CASE("case file: every error names the key and the value", "[io][case]") {
     REQUIRE_THROWS_WITH(parse(edit(kCylinder, "\"converged\"", "\"lag\"")),
                         Contains("solver.stagger") && Contains("\"lag\"") &&
                             Contains("\"converged\", \"lagged\""));
+    REQUIRE_THROWS_WITH(
+        parse(edit(kCylinder, "stagger_tol = 1e-6", "stagger_tol = 1e-6\npreconditioner = \"ilu\"")),
+        Contains("solver.preconditioner") && Contains("\"ilu\"") &&
+            Contains("\"exact\", \"bounded\""));
   }
   SECTION("both a particle file and a fill") {
     REQUIRE_THROWS_WITH(parse(edit(kCylinder, "seed = 1", "seed = 1\nfile = \"bed.csv\"")),
@@ -347,7 +354,8 @@ TEST_CASE("case file: particles.file is resolved against the case folder", "[io]
 TEST_CASE("case file: final_case_text rebuilds the final state", "[io][case]") {
   TempDir dir;
   SECTION("cylinder") {
-    const CaseSpec spec = parse(kCylinder, {"solver.stagger=lagged", "solver.max_passes=7"});
+    const CaseSpec spec = parse(kCylinder, {"solver.stagger=lagged", "solver.max_passes=7",
+                                            "solver.preconditioner=bounded"});
     const Container final_container = Container::cylinder(5e-3, 0.0, 7.123456789012345e-3);
     write(dir.path / "final.toml", final_case_text(spec, final_container, "particles.csv"));
     const CaseSpec f = read_case((dir.path / "final.toml").string());
@@ -366,6 +374,7 @@ TEST_CASE("case file: final_case_text rebuilds the final state", "[io][case]") {
     CHECK(f.solver.stagger == Stagger::Lagged);
     CHECK(f.solver.stagger_tol == spec.solver.stagger_tol);
     CHECK(f.solver.max_passes == 7);
+    CHECK(f.solver.preconditioner == FeedbackCoupling::bounded);
     CHECK(f.solver.max_iterations == spec.solver.max_iterations);
     CHECK(f.loading.target_solid_fraction == spec.loading.target_solid_fraction);
     CHECK(f.output.dir == spec.output.dir);

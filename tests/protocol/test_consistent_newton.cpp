@@ -104,6 +104,45 @@ TEST_CASE("consistent Newton converges fast from a lagged state to a fixed point
   CHECK(evaluate_potential(frozen, lagged.bed.x).residual_ratio <= 1e-10);
 }
 
+TEST_CASE("consistent Newton with the bounded preconditioner reaches the same fixed point",
+          "[protocol][consistent_newton]") {
+  // The same solve as above twice: the exact frozen Hessian, then the feedback bounded on the
+  // contacts' pattern (stiffness.h). GMRES works harder with the weaker M, Newton not: J·v is
+  // differenced either way and each step is solved to the same 1e-3.
+  Lattice lagged(0.6, Stagger::Lagged, 0.0);
+  const std::vector<double> committed = lagged.state.Vpl;
+  const std::vector<Vec3> x0 = lagged.bed.x;
+  auto solve = [&](FeedbackCoupling coupling, std::vector<Vec3>& x) {
+    ConsistentNewtonOptions o;
+    o.target = 1e-10;
+    o.preconditioner = coupling;
+    Bed bed = lagged.bed;
+    bed.x = x0;
+    ParticleState state = lagged.state;
+    const ConsistentNewtonSummary s = solve_consistent(bed, lagged.box, lagged.material, committed,
+                                                       state, Lattice::kR0, lagged.floor(), o);
+    x = bed.x;
+    return s;
+  };
+  std::vector<Vec3> xe, xb;
+  const ConsistentNewtonSummary e = solve(FeedbackCoupling::exact, xe);
+  const ConsistentNewtonSummary b = solve(FeedbackCoupling::bounded, xb);
+  INFO(b.message);
+  for (double h : b.history) UNSCOPED_INFO("bounded: residual ratio " << h);
+  REQUIRE(e.converged);
+  REQUIRE(b.converged);
+  CHECK(b.residual_ratio <= 1e-10);
+  // Measured: 6 steps either way, 64 state updates exact and 99 bounded.
+  CHECK(b.steps <= e.steps + 2);
+  CHECK(b.state_updates > e.state_updates);  // the weaker preconditioner is in use
+  // One fixed point: both end within the target's reach of each other. Forces of 1e-10 F̄ on
+  // contacts of stiffness ~H̄R̄0 move centres by ~1e-10 R̄0; 1e-8 R̄0 leaves 100× (measured:
+  // 1.3e-11 R̄0).
+  double worst = 0.0;
+  for (std::size_t i = 0; i < xe.size(); ++i) worst = std::max(worst, (xe[i] - xb[i]).norm());
+  CHECK(worst <= 1e-8 * Lattice::kR0);
+}
+
 TEST_CASE("the stagger reaches the same states with and without consistent Newton",
           "[protocol][consistent_newton]") {
   const Lattice with(0.6, Stagger::Converged, 1e-3), without(0.6, Stagger::Converged, 0.0);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "ets/geometry/container.h"
+#include "ets/mechanics/stiffness.h"
 #include "ets/model/material.h"
 
 namespace ets {
@@ -67,6 +68,9 @@ struct SolverSpec {
   bool local_cells = true;             ///< cells clipped from the grid, seeded (state_update.h)
   bool cell_topology = true;           ///< local cells rebuilt from their last topology
   bool reuse_preconditioner = true;    ///< consistent Newton keeps its factorised Hessian across steps
+  /// The volume feedback in consistent Newton's preconditioner: exact, or bounded on the
+  /// contacts' pattern (stiffness.h).
+  FeedbackCoupling preconditioner = FeedbackCoupling::exact;
   /// Residual ratio of an updated stagger state below which Newton on the consistent forces
   /// takes over (consistent_newton.h), [0, 1); 0: the stagger alone.
   double consistent_newton = 1e-3;

@@ -17,6 +17,7 @@
 
 #include "ets/geometry/container.h"
 #include "ets/mechanics/bed.h"
+#include "ets/mechanics/stiffness.h"
 #include "ets/model/material.h"
 #include "ets/solve/newton_krylov.h"
 
@@ -36,6 +37,10 @@ struct ConsistentNewtonOptions {
   double progress_seconds = 30.0;
   bool local_cells = true;  ///< update_state's local cells
   bool cell_topology = true;  ///< local cells rebuilt from their topology (StateUpdateOptions)
+  /// The volume feedback in the preconditioner (solver.preconditioner): the frozen Hessian's
+  /// own, or bounded on the contacts' pattern (a factor ~8× cheaper at 64 000 granules, for
+  /// ~5× the Krylov vectors; numerics.md).
+  FeedbackCoupling preconditioner = FeedbackCoupling::exact;
   /// Wall-time bound of the solve, s (0: none), >= 0: checked before each Newton step, so a
   /// solve overruns it by at most the step in progress (a factorisation and its GMRES).
   double max_seconds = 0.0;

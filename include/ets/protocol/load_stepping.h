@@ -60,6 +60,8 @@ struct LoadSteppingOptions {
   /// Consistent Newton keeps the factorised frozen Hessian of its first step for the later
   /// steps while GMRES reaches its tolerance with it (NewtonKrylovOptions::reuse_preconditioner).
   bool reuse_preconditioner = true;
+  /// The volume feedback in consistent Newton's preconditioner (ConsistentNewtonOptions).
+  FeedbackCoupling preconditioner = FeedbackCoupling::exact;
   /// Once the updated state of a stagger pass has a residual ratio <= this (and it carries
   /// load, under displacement control), Newton on the consistent forces (consistent_newton.h)
   /// finishes the increment; the stagger's next pass and update then check §7's test as
