@@ -55,6 +55,11 @@ struct Lattice {
     PotentialData d{&box, &bed.R0, &st.R, &st.P, nullptr, nullptr, nullptr, floor()};
     return evaluate_potential(d, bed.x).residual_ratio;
   }
+  // A consistent Newton solve of the last increment (its committed Vpl) from bed.x, in place,
+  // with `st` the state it starts from and returns.
+  ConsistentNewtonSummary newton(const ConsistentNewtonOptions& o, ParticleState& st) {
+    return solve_consistent(bed, box, material, state.Vpl, st, kR0, floor(), o);
+  }
   // That residual ratio from the run's last state, left as it is.
   double start_residual() const {
     ParticleState st = state;
@@ -110,18 +115,15 @@ TEST_CASE("consistent Newton with the bounded preconditioner reaches the same fi
   // contacts' pattern (stiffness.h). GMRES works harder with the weaker M, Newton not: J·v is
   // differenced either way and each step is solved to the same 1e-3.
   Lattice lagged(0.6, Stagger::Lagged, 0.0);
-  const std::vector<double> committed = lagged.state.Vpl;
   const std::vector<Vec3> x0 = lagged.bed.x;
   auto solve = [&](FeedbackCoupling coupling, std::vector<Vec3>& x) {
     ConsistentNewtonOptions o;
     o.target = 1e-10;
     o.preconditioner = coupling;
-    Bed bed = lagged.bed;
-    bed.x = x0;
+    lagged.bed.x = x0;
     ParticleState state = lagged.state;
-    const ConsistentNewtonSummary s = solve_consistent(bed, lagged.box, lagged.material, committed,
-                                                       state, Lattice::kR0, lagged.floor(), o);
-    x = bed.x;
+    const ConsistentNewtonSummary s = lagged.newton(o, state);
+    x = lagged.bed.x;
     return s;
   };
   std::vector<Vec3> xe, xb;
@@ -194,15 +196,12 @@ TEST_CASE("a consistent Newton solve stopped short returns its best point once t
 TEST_CASE("a consistent Newton solve stops at its time bound and leaves the bed as it was",
           "[protocol][consistent_newton]") {
   Lattice lagged(0.6, Stagger::Lagged, 0.0);
-  const std::vector<double> committed = lagged.state.Vpl;
   const std::vector<Vec3> x0 = lagged.bed.x;
   // A bound shorter than the start's own state update: checked before step 1, it stops there.
   ConsistentNewtonOptions o;
   o.max_seconds = 1e-9;
   ParticleState state = lagged.state;
-  const ConsistentNewtonSummary s =
-      solve_consistent(lagged.bed, lagged.box, lagged.material, committed, state,
-                       Lattice::kR0, lagged.floor(), o);
+  const ConsistentNewtonSummary s = lagged.newton(o, state);
   CHECK_FALSE(s.converged);
   CHECK_FALSE(s.improved);
   CHECK(s.message == "time limit of 1e-09 s reached before step 1");
