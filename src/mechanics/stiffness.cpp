@@ -30,25 +30,6 @@ void add_block(Triplets& t, int row_particle, int col_particle, const Mat3& B) {
       if (B(a, b) != 0.0) t.emplace_back(3 * row_particle + a, 3 * col_particle + b, B(a, b));
 }
 
-// ∇h_f over the local coordinates of particle i (L, L[0] = i), h_f the distance of face f:
-// −n on x_i for a wall; ∓(dh/dd) n on (x_i, x_k) for the radical plane with particle k.
-Eigen::VectorXd face_gradient(const PotentialData& data, const std::vector<Vec3>& x, int i,
-                              const FaceContact& f, const std::vector<int>& L) {
-  Eigen::VectorXd gh = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(L.size()));
-  if (is_wall_id(f.id)) {
-    gh.head<3>() = -f.n;
-    return gh;
-  }
-  const int k = static_cast<int>(std::find(L.begin(), L.end(), f.id) - L.begin());
-  const Vec3 d_vec = x[f.id] - x[i];
-  const double d = d_vec.norm();
-  const Vec3 n = d_vec / d;
-  const double h1 = 1.0 - f.h / d;  // dh/dd
-  gh.segment<3>(0) = -h1 * n;
-  gh.segment<3>(3 * k) = h1 * n;
-  return gh;
-}
-
 // k g gᵀ added to K over the local particles, g = ∇vol_i in blocks g_r (r = 0: x_i). Bounded
 // (FeedbackCoupling::bounded): each pair of blocks between two partners r ≠ c of i (r, c ≥ 1) is
 // replaced by its bound k(g_r g_cᵀ + g_c g_rᵀ) ≼ k|g_r||g_c|(ĝ_r ĝ_rᵀ + ĝ_c ĝ_cᵀ) on the
@@ -86,8 +67,9 @@ void cap_blocks(const PotentialData& data, const std::vector<Vec3>& x, int i,
   Eigen::MatrixXd hess_vol = Eigen::MatrixXd::Zero(3 * m, 3 * m);
   Eigen::VectorXd grad_vol = Eigen::VectorXd::Zero(3 * m);
   for (const FaceContact& f : ball.faces) {
-    const Eigen::VectorXd gh = face_gradient(data, x, i, f, L);
+    Eigen::VectorXd gh = Eigen::VectorXd::Zero(3 * m);  // ∇h_f over the local coordinates
     if (is_wall_id(f.id)) {
+      gh.head<3>() = -f.n;
       if (wall_of(f.id) == Wall::Die) {  // h = Rd − r: ∇²h = −(I_xy − e_r e_rᵀ)/r
         const double r = std::hypot(xi.x(), xi.y());
         Mat3 Pxy = Mat3::Zero();
@@ -101,6 +83,8 @@ void cap_blocks(const PotentialData& data, const std::vector<Vec3>& x, int i,
       const Vec3 n = d_vec / d;
       const double a = R0i * R0i - (*data.R0)[f.id] * (*data.R0)[f.id];
       const double h1 = 1.0 - f.h / d, h2 = a / (d * d * d);  // dh/dd, d²h/dd²
+      gh.segment<3>(0) = -h1 * n;
+      gh.segment<3>(3 * k) = h1 * n;
       const Mat3 A = h2 * n * n.transpose() + (h1 / d) * (Mat3::Identity() - n * n.transpose());
       // ∇²vol −= −S ∇²h (the S ∇²h part), with ∇²h = [[A, −A], [−A, A]] on (i, k)
       hess_vol.block<3, 3>(0, 0) += f.area * A;
